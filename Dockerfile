@@ -9,17 +9,17 @@ ENV PYTHONUNBUFFERED=1 \
 
 WORKDIR /opt/graspcamp
 
-# The CPU build of torch first, from PyTorch's CPU index: the default Linux wheel
-# drags in gigabytes of CUDA that a sim worker never uses.
-COPY constraints.txt ./
-RUN pip install --index-url https://download.pytorch.org/whl/cpu -c constraints.txt torch
+# Every dependency from the lock. torch's CPU build (2.13.0+cpu) comes from PyTorch's
+# CPU index: the default Linux wheel drags in gigabytes of CUDA a sim worker never uses.
+COPY requirements.lock ./
+RUN pip install --extra-index-url https://download.pytorch.org/whl/cpu -r requirements.lock
 
 COPY pyproject.toml README.md ./
 COPY orchestrator orchestrator
 COPY workers workers
 COPY results results
 COPY campaigns campaigns
-RUN pip install -c constraints.txt . \
+RUN pip install --no-deps . \
     && useradd --create-home --uid 1000 graspcamp \
     && mkdir -p "$GRASPCAMP_HOME" \
     && chown graspcamp "$GRASPCAMP_HOME"

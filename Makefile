@@ -1,16 +1,19 @@
 # The two commands a new user types: `make run` and `make test`.
-# Both create .venv/ on first use and install graspcamp into it.
+# Both create .venv/ on first use and install graspcamp into it from requirements.lock,
+# the pip-compile lock of every dependency (transitive ones included).
 PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
+LOCK := requirements.lock
 
-.PHONY: run test lint bench bench-quick install clean
+.PHONY: run test lint lock bench bench-quick install clean
 
-$(STAMP): pyproject.toml constraints.txt
+$(STAMP): pyproject.toml $(LOCK)
 	@test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -c constraints.txt -e '.[dev]'
+	$(BIN)/python -m pip install --quiet --upgrade 'pip>=24'
+	$(BIN)/python -m pip install --quiet -r $(LOCK)
+	$(BIN)/python -m pip install --quiet --no-deps -e .
 	@touch $(STAMP)
 
 install: $(STAMP)
@@ -24,6 +27,14 @@ test: $(STAMP)
 lint: $(STAMP)
 	$(BIN)/ruff check orchestrator workers results tests bench
 	$(BIN)/mypy
+
+# The only way requirements.lock changes: resolve pyproject.toml's ranges (all extras)
+# with pip-compile, which uses pip's own resolver and so sees the CPU torch on disk.
+lock:
+	@test -x $(BIN)/pip-compile || { test -x $(BIN)/python || $(PYTHON) -m venv $(VENV); \
+		$(BIN)/python -m pip install --quiet 'pip>=24' 'pip-tools>=7.4'; }
+	$(BIN)/pip-compile --quiet --upgrade --all-extras --strip-extras \
+		--no-emit-index-url --no-emit-find-links -o $(LOCK) pyproject.toml
 
 bench: $(STAMP)
 	$(BIN)/python -m bench

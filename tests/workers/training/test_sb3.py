@@ -1,0 +1,65 @@
+"""The SB3 runner under the RL contract: curves, checkpoints, exact resume, stop criteria."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+from stable_baselines3 import PPO, SAC
+
+from workers.training.rl import LocalSession, RLJob
+from workers.training.sb3 import learn, load_policy
+
+
+def _job(**hyper: object) -> RLJob:
+    return RLJob(key="k", policy_type="toy", objects=("none",), hyper=hyper, seed=3)
+
+
+def _cartpole(rank: int) -> gym.Env:
+    env = gym.make("CartPole-v1")
+    env.reset(seed=100 + rank)
+    return env
+
+
+def _params(artifact: bytes) -> np.ndarray:
+    model = load_policy(PPO, artifact)
+    return np.concatenate([p.detach().numpy().ravel() for p in model.policy.parameters()])
+
+
+def test_ppo_logs_a_curve_and_checkpoints_every_slice() -> None:
+    session = LocalSession(_job(total_timesteps=512, checkpoint_every=128, n_steps=64, batch_size=32))
+    artifact = learn(session, PPO, _cartpole, algo_kwargs={"n_steps": 64, "batch_size": 32})
+    assert [c.step for c in session.checkpoints] == [128, 256, 384, 512]
+    assert [s for s, _ in session.curve] == [128, 256, 384, 512]
+    assert all("mean_return" in m for _, m in session.curve[1:])
+    model = load_policy(PPO, artifact)
+    action, _ = model.predict(np.zeros(4, dtype=np.float32), deterministic=True)
+    assert int(action) in (0, 1)
+
+
+def test_a_run_interrupted_at_a_checkpoint_resumes_to_the_same_weights() -> None:
+    hyper = {"total_timesteps": 384, "checkpoint_every": 128}
+    kwargs = {"n_steps": 64, "batch_size": 32}
+    straight = learn(LocalSession(_job(**hyper)), PPO, _cartpole, algo_kwargs=kwargs)
+
+    first = LocalSession(_job(**hyper))
+    first.stop_after_checkpoints = 1  # the runner asks it to stop: as if killed after it
+    learn(first, PPO, _cartpole, algo_kwargs=kwargs)
+    assert [c.step for c in first.checkpoints] == [128]
+    resumed = LocalSession(_job(**hyper), resume=first.last_checkpoint)
+    again = learn(resumed, PPO, _cartpole, algo_kwargs=kwargs)
+    assert [c.step for c in resumed.checkpoints] == [256, 384]
+    np.testing.assert_allclose(_params(again), _params(straight), rtol=0, atol=1e-6)
+
+
+def test_sac_checkpoint_carries_the_replay_buffer_and_stop_criteria_end_early() -> None:
+    def pendulum(rank: int) -> gym.Env:
+        return gym.make("Pendulum-v1")
+
+    session = LocalSession(_job(total_timesteps=400, checkpoint_every=200, stop={"mean_return": -1e9}))
+    learn(session, SAC, pendulum, algo_kwargs={"learning_starts": 50, "batch_size": 32})
+    # the criterion is met at the first slice that has a finished episode (Pendulum: 200 steps)
+    assert [c.step for c in session.checkpoints] == [200]
+    import pickle
+
+    state = pickle.loads(session.checkpoints[0].blob)
+    assert state["replay"] is not None and len(state["replay"]) > 1000
