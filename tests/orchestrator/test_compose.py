@@ -148,7 +148,7 @@ def test_the_compose_file_describes_a_lab() -> None:
     assert "ports" not in worker  # scalable: nothing published per worker
     assert worker["environment"]["RAY_AUTH_TOKEN"] == head["environment"]["RAY_AUTH_TOKEN"]
     dockerfile = (ROOT / "Dockerfile").read_text()
-    assert "constraints.txt" in dockerfile and "GRASPCAMP_HOME" in dockerfile
+    assert "requirements.lock" in dockerfile and "GRASPCAMP_HOME" in dockerfile
 
 
 def test_head_and_two_workers_run_the_quickstart_submitted_over_http(tmp_path: Path) -> None:
