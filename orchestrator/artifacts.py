@@ -31,6 +31,7 @@ from typing import Any
 
 from orchestrator.durable_files import fsync_dir, write_atomic
 from orchestrator.errors import GraspcampError
+from workers.provenance import software
 from workers.trial import TrainingJob
 
 _KEY_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,199}$")
@@ -52,6 +53,8 @@ class ArtifactInfo:
     sha256: str
     created: float
     campaigns: tuple[str, ...] = field(default_factory=tuple)
+    provenance: dict[str, Any] = field(default_factory=dict)
+    """``workers.provenance.software()`` of the process that stored it (older sidecars: empty)."""
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
@@ -62,6 +65,7 @@ class ArtifactInfo:
     def from_dict(cls, data: Mapping[str, Any]) -> ArtifactInfo:
         d = dict(data)
         d["campaigns"] = tuple(d.get("campaigns", ()))
+        d["provenance"] = dict(d.get("provenance") or {})
         return cls(**d)
 
 
@@ -175,7 +179,7 @@ class ArtifactStore:
         info = ArtifactInfo(
             key=key, kind=kind, object=object, policy_type=policy_type, size=len(data),
             sha256=hashlib.sha256(data).hexdigest(), created=time.time(),
-            campaigns=(campaign,) if campaign else (),
+            campaigns=(campaign,) if campaign else (), provenance=software(),
         )
         with self._locked():
             if self.has(key):  # another process finished it while we computed ours

@@ -47,7 +47,8 @@ trained_on) -- or one pooled fit over all training objects -- with params
 ``{"policy_params", "train"}`` and ``depends_on`` the demonstration keys sorted
 by object. A policy trained without demonstrations (RL) gets fit jobs only,
 whose ``train`` also carries the ``objects``, their ``object_overrides`` and
-``sim``. Job keys also hash ``workers.policies.training.TRAINING_CODE_VERSION``,
+``sim``. Job keys also hash ``workers.policies.training.TRAINING_CODE_VERSION``
+and the engine versions (``workers.provenance.engine_versions``),
 so changed training code never reuses old artifacts. ``TrialSpec.training_key``
 is the trial's fit key.
 """
@@ -64,6 +65,7 @@ import numpy as np
 
 from workers.policies import POLICIES
 from workers.policies.training import TRAINING_CODE_VERSION
+from workers.provenance import engine_versions
 from workers.trial import TrainingJob, TrialSpec, condition_label
 
 if TYPE_CHECKING:
@@ -272,6 +274,7 @@ class _Expander:
         self.plan = Plan(spec)
         self.jobs: dict[str, TrainingJob] = {}
         self.fit_keys: dict[tuple[str, str | None], str] = {}
+        self.engine = engine_versions()
         self.policy_content = {name: p.model_dump(mode="json") for name, p in spec.policies.items()}
         self.success = spec.success.to_trial()
         self.sim = spec.sim.to_trial()
@@ -446,6 +449,8 @@ class _Expander:
             "params": params,
             "depends_on": list(depends_on),
             "code": TRAINING_CODE_VERSION,
+            # An artifact made under another MuJoCo / torch / scikit-learn is another artifact.
+            "engine": self.engine,
         }
         digest = _digest(content)
         key = digest.hex()[:KEY_HEX]

@@ -137,7 +137,30 @@ def build_campaign_report(
     plan, notes = campaign_plan(
         store, campaign, group_by=group_by, compare=compare, pair_by=pair_by
     )
-    return build_report(campaign, campaign_records(store, campaign), plan, notes=notes)
+    return build_report(
+        campaign, campaign_records(store, campaign), plan, notes=notes,
+        provenance=campaign_provenance(store, campaign),
+    )
+
+
+def campaign_provenance(store: Store, campaign: str) -> dict[str, Any]:
+    """What made the campaign's numbers: this process's software, the spec hash, the
+    artifact key each policy loaded (``policy@trained_on``) and the hosts that ran trials."""
+    from workers.provenance import software
+
+    record = store.campaign(campaign)
+    artifacts: dict[str, str] = {}
+    hosts: set[str] = set()
+    for policy, trained_on, key, node in store.trial_origins(campaign):
+        if key:
+            artifacts[f"{policy}@{trained_on}" if trained_on else policy] = key
+        if node:
+            hosts.add(node.rsplit(":", 1)[0])  # hostname:pid -> hostname
+    origin = {"trials": "imported"} if record.state == "imported" else {}
+    return {
+        **software(), **origin, "spec_hash": record.spec_hash,
+        "artifacts": dict(sorted(artifacts.items())), "nodes": sorted(hosts),
+    }
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:

@@ -331,6 +331,15 @@ class Store:
         p = Path(stored_path)
         return p if p.is_absolute() else self.path.parent / p
 
+    def trial_origins(self, campaign: str) -> list[tuple[str, str | None, str | None, str | None]]:
+        """``(policy, trained_on, training_key, node)`` of every distinct combination."""
+        self.campaign(campaign)
+        rows = self._conn().execute(
+            "SELECT DISTINCT policy, trained_on, training_key, node FROM trials WHERE campaign = ?",
+            (campaign,),
+        ).fetchall()
+        return [tuple(r) for r in rows]
+
     def trial_rows(self, campaign: str, *, states: Iterable[str] | None = None) -> list[dict[str, Any]]:
         """One dict per trial in expansion order, keyed by ``EXPORT_COLUMNS``.
 

@@ -71,6 +71,9 @@ class Report:
     errored: int = 0
     unfinished: int = 0
     notes: tuple[str, ...] = ()
+    provenance: Mapping[str, Any] = field(default_factory=dict)
+    """What made the numbers (versions, commit, spec hash, artifact keys, nodes); see
+    ``orchestrator.reporting.campaign_provenance``. Empty for records of unknown origin."""
 
 
 def build_report(
@@ -79,10 +82,12 @@ def build_report(
     plan: AnalysisPlan | None = None,
     *,
     notes: Sequence[str] = (),
+    provenance: Mapping[str, Any] | None = None,
 ) -> Report:
     """Aggregate, compare and tabulate the transfer matrices of one campaign's trials.
 
-    ``notes`` are shown first (e.g. where the comparisons came from).
+    ``notes`` are shown first (e.g. where the comparisons came from); ``provenance`` is
+    carried to every form of the report as given.
 
     Raises:
         ResultsError: a bad grouping, or (with ``plan.strict``) a comparison that cannot run.
@@ -124,6 +129,7 @@ def build_report(
         errored=errored,
         unfinished=unfinished,
         notes=tuple(notes),
+        provenance=dict(provenance or {}),
     )
 
 
@@ -135,7 +141,29 @@ def report_json(report: Report) -> dict[str, Any]:
         "cells": [c.as_dict() for c in report.cells],
         "comparisons": [c.as_dict() for c in report.comparisons],
         "transfer": [t.as_dict() for t in report.transfer],
+        "provenance": dict(report.provenance),
     }
+
+
+def provenance_lines(provenance: Mapping[str, Any]) -> list[str]:
+    """The provenance as short ``name: value`` lines, for a paper's appendix."""
+    if not provenance:
+        return []
+    software = {k: v for k, v in provenance.items() if isinstance(v, str | bool | int | float)}
+    commit = str(software.pop("commit", "unknown"))
+    if software.pop("dirty", False):
+        commit += " (dirty checkout)"
+    lines = [f"graspcamp {software.pop('graspcamp', '?')}, commit {commit}"]
+    if "spec_hash" in software:
+        lines.append(f"spec hash: {software.pop('spec_hash')}")
+    lines.append("software: " + ", ".join(f"{k} {v}" for k, v in software.items()))
+    artifacts = provenance.get("artifacts") or {}
+    if artifacts:
+        lines.append("policy artifacts: " + ", ".join(f"{k}={v}" for k, v in artifacts.items()))
+    nodes = provenance.get("nodes") or []
+    if nodes:
+        lines.append("trials ran on: " + ", ".join(str(n) for n in nodes))
+    return lines
 
 
 def render_json(report: Report) -> str:
@@ -353,6 +381,9 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
             out.append("")
     if "scores.png" in images:
         out += ["## Scores", "", f"![{PLOT_TITLES['scores.png']}]({images['scores.png']})", ""]
+    prov = provenance_lines(report.provenance)
+    if prov:
+        out += ["## Provenance", "", "```", *prov, "```", ""]
     return "\n".join(out)
 
 
@@ -425,6 +456,9 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
             parts += [f"<h3>{html.escape(policy)}</h3>", _html_table(header, rows)]
     if "scores.png" in plots:
         parts += ["<h2>Scores</h2>", _figure("scores.png", plots["scores.png"])]
+    prov = provenance_lines(report.provenance)
+    if prov:
+        parts += ["<h2>Provenance</h2>", "<pre>" + html.escape("\n".join(prov)) + "</pre>"]
     parts.append("</body></html>\n")
     return "\n".join(p for p in parts if p)
 

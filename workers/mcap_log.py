@@ -46,6 +46,7 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 import numpy as np
 
 from workers.errors import WorkerError
+from workers.provenance import software
 from workers.mcap_schemas import (
     HAND_STATE_FIELDS,
     JSON_SCHEMAS,
@@ -224,6 +225,7 @@ class TrialLog:
         self._writer = writer = Writer(self._buffer, compression=CompressionType.ZSTD)
         writer.start(profile="", library=f"graspcamp/{self.metadata['graspcamp_version']}")
         writer.add_metadata("trial", self.metadata)
+        writer.add_metadata("provenance", {k: str(v) for k, v in software().items()})
         for topic, name in _JSON_CHANNELS:
             schema = writer.register_schema(name, "jsonschema", _json_schema(name))
             self._channels[topic] = writer.register_channel(topic, "json", schema)
@@ -466,7 +468,7 @@ def read_summary(source: str | os.PathLike[str] | bytes | bytearray | memoryview
     """What ``graspcamp trial show`` prints, read from the summary section only.
 
     Returns:
-        ``{"metadata": {...}, "channels": {topic: count}, "schemas": {topic: name},
+        ``{"metadata": {...}, "provenance": {...}, "channels": {topic: count}, "schemas": {topic: name},
         "outcome": {...} | None, "message_count", "start_s", "end_s", "bytes"}``.
 
     Raises:
@@ -493,6 +495,7 @@ def read_summary(source: str | os.PathLike[str] | bytes | bytearray | memoryview
     outcome = records.get("outcome")
     return {
         "metadata": records.get("trial", {}),
+        "provenance": records.get("provenance", {}),
         "channels": channels,
         "schemas": schemas,
         "outcome": None if outcome is None else {k: json.loads(v) for k, v in outcome.items()},

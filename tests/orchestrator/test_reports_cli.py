@@ -63,7 +63,11 @@ def test_import_then_report_equals_the_records_analysed_directly(
     from_store = json.loads(out)
     direct = report_json(build_report("lab", parse_csv(LAB_CSV, campaign="lab"),
                                       _plan(["svr:base"])))  # fmt: skip
+    provenance = from_store.pop("provenance")
+    assert direct.pop("provenance") == {}
     assert from_store == direct
+    # The trials came from a lab's CSV: the provenance says so, and who analysed them.
+    assert provenance["trials"] == "imported" and provenance["graspcamp"]
     (comparison,) = from_store["comparisons"]
     assert comparison["n_pairs"] == 3 and comparison["test"] == "wilcoxon"
     # An imported campaign has no spec, so no comparisons unless asked for.
