@@ -19,6 +19,8 @@ from orchestrator.errors import GraspcampError
 from orchestrator.stations_gate import station_resource
 
 STATION_LABEL = "graspcamp.io/station"
+# Every node (head and workers) carries the versions a campaign must not mix.
+VERSION_LABELS = {"graspcamp": "graspcamp.io/graspcamp-version", "mujoco": "graspcamp.io/mujoco-version"}
 _STATION_NAME = re.compile(r"^[A-Za-z0-9]([A-Za-z0-9_.-]{0,61}[A-Za-z0-9])?$")
 _HEAD = re.compile(r"^[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
 
@@ -47,10 +49,67 @@ def worker_start_command(
                 hint="use letters, digits, '-', '_' or '.', starting and ending with a letter or digit",
             )
         cmd += ["--resources", json.dumps({station_resource(station): 1})]
-        cmd += ["--labels", f"{STATION_LABEL}={station}"]
+    cmd += ["--labels", node_labels(station)]
     if block:
         cmd.append("--block")
     return cmd
+
+
+def node_labels(station: str | None = None) -> str:
+    """The ``--labels`` of ``ray start`` for a node of ours: versions, and its station if any."""
+    from workers.provenance import join_versions
+
+    labels = {VERSION_LABELS[k]: _label_value(v) for k, v in join_versions().items()}
+    if station is not None:
+        labels[STATION_LABEL] = station
+    return ",".join(f"{k}={v}" for k, v in labels.items())
+
+
+def _label_value(version: str) -> str:
+    # Ray label values allow letters, digits, '-', '_' and '.': 2.13.0+cpu -> 2.13.0_cpu.
+    return re.sub(r"[^A-Za-z0-9_.-]", "_", version)
+
+
+def check_head_versions(head: str, *, timeout_s: float = 30.0) -> None:
+    """Refuse to join a head whose graspcamp or MuJoCo version differs from ours.
+
+    Reads the head node's labels from its GCS (no Ray node is needed here yet). A head
+    started without our labels (plain ``ray start --head``) cannot be checked: allowed.
+
+    Raises:
+        GraspcampError: the head is unreachable, or runs other versions (both are named).
+    """
+    from ray._raylet import GcsClient  # the public API needs a local node, which we lack
+
+    from workers.provenance import join_versions
+
+    import time
+
+    deadline = time.monotonic() + timeout_s
+    while True:  # a head whose GCS just came up registers its node a moment later
+        try:
+            infos = GcsClient(address=head).get_all_node_info(timeout=timeout_s)
+        except Exception as e:
+            raise GraspcampError(
+                f"cannot reach the Ray head at {head}: {e}",
+                hint="check the address; `graspcamp serve --ray-head-port` prints it",
+            ) from e
+        heads = [i for i in infos.values() if i.is_head_node and i.state == 0]  # 0: ALIVE
+        if heads:
+            break
+        if time.monotonic() > deadline:
+            raise GraspcampError(f"the Ray cluster at {head} has no live head node")
+        time.sleep(0.5)
+    labels = dict(heads[0].labels)
+    ours = join_versions()
+    for name, label in VERSION_LABELS.items():
+        theirs = labels.get(label)
+        if theirs is not None and theirs != _label_value(ours[name]):
+            raise GraspcampError(
+                f"this node has {name} {ours[name]} but the head at {head} has {name} {theirs}: "
+                "a campaign must never mix engines, so this node does not join",
+                hint="install the same release here from the same requirements.lock as the head",
+            )
 
 
 def start_worker(
@@ -75,6 +134,7 @@ def start_worker(
 
         options = parse_driver_options(list(driver_options))
         build_driver(station, driver, options)  # a typo fails here, before the node joins
+    check_head_versions(head)
     # With an agent to start, `ray start` must return first; we block afterwards.
     code = subprocess.call(
         worker_start_command(head, cpus=cpus, station=station, block=block and driver is None)

@@ -83,8 +83,10 @@ def _ray_head(port: int | None, cpus: int | None) -> Iterator[str | None]:
     if port is None:
         yield None
         return
+    from orchestrator.cluster import node_labels
+
     cmd = [sys.executable, "-m", "ray.scripts.scripts", "start", "--head", f"--port={port}", "--block",
-           "--include-dashboard=false", "--disable-usage-stats"]  # fmt: skip
+           "--include-dashboard=false", "--disable-usage-stats", "--labels", node_labels()]  # fmt: skip
     if cpus is not None:
         cmd.append(f"--num-cpus={cpus}")
     # Linux: the head dies with us even on kill -9 (PR_SET_PDEATHSIG = 1).
