@@ -22,20 +22,14 @@ from orchestrator.errors import GraspcampError
 TOKEN_PREFIX = "gct_"
 NAME_PATTERN = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,63}")
 
-SCHEMA = """
-CREATE TABLE IF NOT EXISTS tokens (
-    name TEXT PRIMARY KEY,
-    token_sha256 TEXT NOT NULL UNIQUE,
-    admin INTEGER NOT NULL,
-    created_at REAL NOT NULL
-)
-"""
 
 
 class TransactionalStore(Protocol):
-    """What auth needs of ``orchestrator.store.Store``."""
+    """What auth needs of ``orchestrator.store.Store`` (whose migrations make ``tokens``)."""
 
     def transaction(self) -> AbstractContextManager[sqlite3.Connection]: ...
+
+    def read(self) -> AbstractContextManager[sqlite3.Connection]: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,12 +42,6 @@ class User:
     def may_see(self, owner: str | None) -> bool:
         """Users see (and cancel) their own campaigns; admins every one."""
         return self.admin or owner == self.name
-
-
-def ensure_schema(store: TransactionalStore) -> None:
-    """Create the ``tokens`` table if it is missing (idempotent)."""
-    with store.transaction() as conn:
-        conn.execute(SCHEMA)
 
 
 def check_token_name(name: str) -> str:
@@ -79,7 +67,6 @@ def create_token(store: TransactionalStore, name: str, *, admin: bool = False) -
     """
     check_token_name(name)
     token = TOKEN_PREFIX + secrets.token_urlsafe(32)
-    ensure_schema(store)
     try:
         with store.transaction() as conn:
             conn.execute(
@@ -96,15 +83,13 @@ def create_token(store: TransactionalStore, name: str, *, admin: bool = False) -
 
 def revoke_token(store: TransactionalStore, name: str) -> bool:
     """Delete the token of ``name``; False when there was none."""
-    ensure_schema(store)
     with store.transaction() as conn:
         return conn.execute("DELETE FROM tokens WHERE name = ?", (name,)).rowcount > 0
 
 
 def list_tokens(store: TransactionalStore) -> list[dict[str, Any]]:
     """Every token's name, role and creation time (never the hash)."""
-    ensure_schema(store)
-    with store.transaction() as conn:
+    with store.read() as conn:
         rows = conn.execute("SELECT name, admin, created_at FROM tokens ORDER BY name").fetchall()
     return [{"name": r[0], "admin": bool(r[1]), "created_at": r[2]} for r in rows]
 
@@ -113,7 +98,7 @@ def authenticate(store: TransactionalStore, token: str) -> User | None:
     """The user a presented token belongs to, or None for an unknown token."""
     if not token.startswith(TOKEN_PREFIX) or len(token) > 128:
         return None
-    with store.transaction() as conn:
+    with store.read() as conn:
         row = conn.execute(
             "SELECT name, admin FROM tokens WHERE token_sha256 = ?", (hash_token(token),)
         ).fetchone()

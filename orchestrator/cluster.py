@@ -79,11 +79,11 @@ def check_head_versions(head: str, *, timeout_s: float = 30.0) -> None:
     Raises:
         GraspcampError: the head is unreachable, or runs other versions (both are named).
     """
-    from ray._raylet import GcsClient  # the public API needs a local node, which we lack
+    import time
+
+    from ray._raylet import GcsClient  # type: ignore[attr-defined]  # public API needs a local node
 
     from workers.provenance import join_versions
-
-    import time
 
     deadline = time.monotonic() + timeout_s
     while True:  # a head whose GCS just came up registers its node a moment later

@@ -41,18 +41,13 @@ log = logging.getLogger("graspcamp.queue")
 
 CPUS_PER_SLOT = 2
 
-# Which campaigns the service owns: those submitted to it. A campaign that a local
-# `graspcamp run` created lives in the same store, and the queue leaves it alone.
-SUBMISSIONS_SCHEMA = """
-CREATE TABLE IF NOT EXISTS service_submissions (
-    campaign TEXT PRIMARY KEY REFERENCES campaigns(name), submitted_at REAL NOT NULL
-)
-"""
+# Which campaigns the service owns: those submitted to it (table service_submissions,
+# made by the store's migrations). A campaign that a local `graspcamp run` created
+# lives in the same store, and the queue leaves it alone.
 
 
 def register_submission(conn: sqlite3.Connection, campaign: str) -> None:
     """Mark ``campaign`` as the service's (inside the transaction that creates it)."""
-    conn.execute(SUBMISSIONS_SCHEMA)
     conn.execute(
         "INSERT INTO service_submissions (campaign, submitted_at) VALUES (?, ?)", (campaign, time.time())
     )
@@ -60,8 +55,7 @@ def register_submission(conn: sqlite3.Connection, campaign: str) -> None:
 
 def managed_campaigns(store: Store) -> set[str]:
     """Names of the campaigns submitted to the service."""
-    with store.transaction() as conn:
-        conn.execute(SUBMISSIONS_SCHEMA)
+    with store.read() as conn:
         return {row[0] for row in conn.execute("SELECT campaign FROM service_submissions")}
 
 

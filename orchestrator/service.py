@@ -41,7 +41,7 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import FileResponse, JSONResponse, Response, StreamingResponse
 
 from orchestrator import __version__
-from orchestrator.auth import User, authenticate, bearer_token, ensure_schema
+from orchestrator.auth import User, authenticate, bearer_token
 from orchestrator.errors import GraspcampError
 from orchestrator.queue import CampaignQueue, RunCampaign, managed_campaigns, register_submission
 from orchestrator.spec import CAMPAIGN_NAME_PATTERN
@@ -233,7 +233,6 @@ def create_app(
         from orchestrator.scheduler import connect_ray, run_campaign
 
         store = Store(store_path)
-        ensure_schema(store)
         await run_in_threadpool(connect_ray, ray_address)
         slots: Callable[[], int]
         if max_running is None:

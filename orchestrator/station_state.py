@@ -1,7 +1,6 @@
 """The store extension of the stations feature: the history of operator scores.
 
-The table is created through ``Store.transaction()`` on first use (``CREATE
-TABLE IF NOT EXISTS``), so the store's own schema stays the execution owner's.
+The table is made by the store's migrations (``orchestrator.store_migrations``).
 ``score_history`` holds every score a trial ever had: the first correction of a
 trial also records the scores it had before (``source`` ``original``), so the
 history is complete. The ``trials`` row always carries the latest scores (what
@@ -26,23 +25,8 @@ if TYPE_CHECKING:
 
     from orchestrator.store import Store
 
-_SCHEMA = (
-    """CREATE TABLE IF NOT EXISTS score_history (
-        id INTEGER PRIMARY KEY AUTOINCREMENT, key TEXT NOT NULL REFERENCES trials(key),
-        at REAL NOT NULL, source TEXT NOT NULL, prehensile_score REAL, quality_score REAL,
-        success INTEGER, note TEXT, by TEXT
-    )""",
-    "CREATE INDEX IF NOT EXISTS score_history_by_key ON score_history (key, id)",
-)
-
-
 class RescoreError(GraspcampError):
     """A correction that cannot be applied (unknown trial, not done, bad score)."""
-
-
-def ensure_tables(conn: sqlite3.Connection) -> None:
-    for statement in _SCHEMA:
-        conn.execute(statement)
 
 
 def check_score(label: str, value: float) -> float:
@@ -83,7 +67,6 @@ def rescore(
     full_key = store.trial(key)["key"]  # resolves a prefix, raises UnknownTrialError
     now = time.time()
     with store.transaction() as conn:
-        ensure_tables(conn)
         row = conn.execute(
             "SELECT state, prehensile_score, quality_score, success, spec_json, extras_json,"
             " finished_at FROM trials WHERE key = ?",
@@ -137,8 +120,7 @@ def _add_history(
 
 def score_history(store: Store, key: str) -> list[dict[str, Any]]:
     """Every score of trial ``key``, oldest first (empty if never corrected)."""
-    with store.transaction() as conn:
-        ensure_tables(conn)
+    with store.read() as conn:
         rows = conn.execute(
             "SELECT at, source, prehensile_score, quality_score, success, note, by"
             " FROM score_history WHERE key = ? ORDER BY id",

@@ -21,8 +21,10 @@ Tables:
 
 The store is safe to share between threads (one connection per thread) and
 between processes (SQLite locking; ``busy_timeout`` waits for the writer).
-Extension tables (tokens, score history...) are created by their owners through
-``transaction()``.
+Every table, extension tables (tokens, score history...) included, is made by the
+versioned migrations of ``orchestrator.store_migrations`` when the store opens;
+writes go through ``transaction()``, reads that must see one snapshot through
+``read()``, which never takes the write lock.
 """
 
 from __future__ import annotations
@@ -48,10 +50,9 @@ from orchestrator.store_errors import (
     UnknownCampaignError,
     UnknownTrialError,
 )
+from orchestrator.store_migrations import migrate
 from orchestrator.store_schema import (
     CAMPAIGN_STATES,
-    SCHEMA,
-    SCHEMA_VERSION,
     CampaignRecord,
     PendingTrial,
     RecordedResult,
@@ -85,13 +86,11 @@ class Store:
         self._local = threading.local()
         self._all: list[sqlite3.Connection] = []
         self._lock = threading.Lock()
-        # executescript commits any open transaction, so the schema brings its own.
-        self._conn().executescript(
-            "BEGIN IMMEDIATE;"
-            + SCHEMA
-            + f"INSERT OR IGNORE INTO meta (key, value) VALUES ('schema_version', '{SCHEMA_VERSION}');"
-            + "COMMIT;"
-        )
+        try:
+            migrate(self._conn(), self.path)
+        except BaseException:
+            self.close()
+            raise
 
     # ----------------------------------------------------------------- plumbing
     def __enter__(self) -> Store:
@@ -155,6 +154,22 @@ class Store:
             conn.execute("COMMIT")
         finally:
             self._local.depth = 0
+
+    @contextmanager
+    def read(self) -> Iterator[sqlite3.Connection]:
+        """One read transaction: a consistent snapshot, without the write lock (WAL).
+
+        Inside ``transaction()`` it joins the write transaction.
+        """
+        conn = self._conn()
+        if self._local.depth:
+            yield conn
+            return
+        conn.execute("BEGIN DEFERRED")
+        try:
+            yield conn
+        finally:
+            conn.execute("COMMIT")
 
     # ---------------------------------------------------------------- campaigns
     def create_campaign(
@@ -437,6 +452,51 @@ class Store:
                 "UPDATE trials SET state = 'pending' WHERE key = ? AND state = 'running'",
                 ((k,) for k in keys),
             )
+
+    def retry_errored(self, campaign: str) -> int:
+        """Errored trials (and failed training jobs) of ``campaign`` go back to pending.
+
+        Each errored attempt is kept in ``trial_errors`` (error, traceback, node,
+        attempts), the trial's attempts start again from 0, so the spec's ``retries``
+        apply anew, and a finished campaign is runnable again. One transaction: a crash
+        leaves either every errored trial reset or none. Returns how many were reset.
+        """
+        name = self.campaign(campaign).name
+        now = time.time()
+        with self.transaction() as conn:
+            conn.execute(
+                "INSERT INTO trial_errors (key, attempts, error, traceback, node, finished_at, reset_at)"
+                " SELECT key, attempts, error, traceback, node, finished_at, ? FROM trials"
+                " WHERE campaign = ? AND state = 'errored' ORDER BY ord",
+                (now, name),
+            )
+            n = conn.execute(
+                "UPDATE trials SET state = 'pending', attempts = 0, error = NULL, traceback = NULL"
+                " WHERE campaign = ? AND state = 'errored'",
+                (name,),
+            ).rowcount
+            conn.execute(
+                "UPDATE jobs SET state = 'pending', attempts = 0, error = NULL, traceback = NULL"
+                " WHERE state = 'errored' AND key IN (SELECT key FROM campaign_jobs WHERE campaign = ?)",
+                (name,),
+            )
+            if n:
+                conn.execute(
+                    "UPDATE campaigns SET state = 'stopped', finished_at = NULL, updated_at = ?"
+                    " WHERE name = ? AND state = 'done'",
+                    (now, name),
+                )
+        return n
+
+    def trial_errors(self, key: str) -> list[dict[str, Any]]:
+        """The errored attempts of trial ``key`` set aside by ``retry_errored``, oldest first."""
+        with self.read() as conn:
+            rows = conn.execute(
+                "SELECT attempts, error, traceback, node, finished_at, reset_at FROM trial_errors"
+                " WHERE key = ? ORDER BY id",
+                (key,),
+            ).fetchall()
+        return [dict(r) for r in rows]
 
     def record_results(self, results: Sequence[RecordedResult], *, retries: int) -> int:
         """Record a group of results in ONE transaction (group commit); returns rows changed.

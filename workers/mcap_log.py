@@ -46,7 +46,6 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 import numpy as np
 
 from workers.errors import WorkerError
-from workers.provenance import software
 from workers.mcap_schemas import (
     HAND_STATE_FIELDS,
     JSON_SCHEMAS,
@@ -56,6 +55,7 @@ from workers.mcap_schemas import (
     hand_state_descriptor,
     hand_state_messages,
 )
+from workers.provenance import software
 
 if TYPE_CHECKING:
     from mcap.writer import Writer

@@ -91,9 +91,16 @@ def resume(
     ray_address: RayAddress = None,
     quiet: Quiet = False,
     report: Report = True,
+    retry_errored: Annotated[bool, typer.Option(
+        "--retry-errored", help="Run the errored trials again (after a fix), once each; "
+        "their errors stay in the trial's history.",
+    )] = False,
 ) -> None:
     """Continue a stopped, crashed or cancelled campaign: only unfinished trials run."""
     with _open_store() as store:
+        if retry_errored:
+            n = store.retry_errored(campaign)
+            _echo(f"{campaign}: {n} errored trial{'s' if n != 1 else ''} back to pending")
         c = store.counts(store.campaign(campaign).name)
         _echo(f"resuming {campaign}: {c['done']}/{c['total']} done, {c['errored']} errored")
         _run_and_finish(store, campaign, ray_address, quiet=quiet, report=report)

@@ -62,6 +62,9 @@ class SleepPolicy:
 
 
 def raising_policy(params: Mapping[str, Any], artifact: bytes | None) -> Any:
+    fixed_by = params.get("fixed_by")  # a file whose existence stands for "the bug is fixed"
+    if fixed_by and Path(fixed_by).exists():
+        return SleepPolicy(params, artifact)
     raise RuntimeError(f"test-raise-v1 refuses to build ({params.get('why', 'on purpose')})")
 
 

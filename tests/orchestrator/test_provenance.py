@@ -33,7 +33,7 @@ def test_report_and_every_mcap_carry_the_provenance(store: Store) -> None:
     run_campaign(store, "prov")
     report = build_campaign_report(store, "prov")
     data = json.loads(render_json(report))["provenance"]
-    assert SOFTWARE <= set(data)
+    assert set(data) >= SOFTWARE
     assert data["spec_hash"] == "h" and data["mujoco"].startswith("4.0")
     assert data["nodes"] and all(":" not in n for n in data["nodes"])  # hosts, not host:pid
     # The appendix block a reviewer pastes.
@@ -41,13 +41,13 @@ def test_report_and_every_mcap_carry_the_provenance(store: Store) -> None:
     assert "## Provenance" in md and f"mujoco {data['mujoco']}" in md
     for row in store.trial_rows("prov"):
         prov = read_summary(store.trial(row["key"])["mcap_path"])["provenance"]
-        assert SOFTWARE <= set(prov) and prov["mujoco"] == data["mujoco"]
+        assert set(prov) >= SOFTWARE and prov["mujoco"] == data["mujoco"]
 
 
 def test_artifact_sidecars_record_the_software_that_made_them(tmp_path: Path) -> None:
     info = ArtifactStore(tmp_path).put("k1", b"data", kind="fit", policy_type="svr-v1")
     sidecar = json.loads((tmp_path / "k1.json").read_text())
-    assert sidecar["provenance"] == info.provenance and SOFTWARE <= set(info.provenance)
+    assert sidecar["provenance"] == info.provenance and set(info.provenance) >= SOFTWARE
 
 
 def test_engine_versions_follow_the_installed_packages(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -40,7 +40,7 @@ def algorithm_kwargs(hyper: Mapping[str, Any]) -> dict[str, Any]:
 
 def learn(
     session: TrainingSession,
-    algo_cls: type,
+    algo_cls: Any,
     make_env: EnvFactory,
     *,
     policy: str = "MlpPolicy",
@@ -58,7 +58,7 @@ def learn(
     stop = dict(hyper.get("stop") or {})
     torch.set_num_threads(max(int(job.cpus), 1))
 
-    venv = VecMonitor(DummyVecEnv([(lambda r=r: make_env(r)) for r in range(n_envs)]))
+    venv = VecMonitor(DummyVecEnv([_slot(make_env, r) for r in range(n_envs)]))
     returns: deque[float] = deque(maxlen=int(stop.get("window", 20)))
     successes: deque[float] = deque(maxlen=returns.maxlen)
     if session.resume is not None:
@@ -96,7 +96,11 @@ def learn(
     return _model_bytes(model)
 
 
-def load_policy(algo_cls: type, artifact: bytes) -> Any:
+def _slot(make_env: EnvFactory, rank: int) -> Callable[[], Any]:
+    return lambda: make_env(rank)
+
+
+def load_policy(algo_cls: Any, artifact: bytes) -> Any:
     """The trained model from :func:`learn`'s artifact, for ``model.predict`` (no env)."""
     return algo_cls.load(io.BytesIO(artifact), device="cpu")
 
