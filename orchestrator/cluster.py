@@ -26,12 +26,17 @@ _HEAD = re.compile(r"^[A-Za-z0-9_.\-\[\]:]+:\d{1,5}$")
 
 
 def worker_start_command(
-    head: str, *, cpus: int | None = None, station: str | None = None, block: bool = False
+    head: str,
+    *,
+    cpus: int | None = None,
+    station: str | None = None,
+    block: bool = False,
+    node_ip: str | None = None,
 ) -> list[str]:
     """The ``ray start`` command line that joins ``head`` (``HOST:PORT``) as a worker node.
 
     Raises:
-        GraspcampError: a malformed head address or station name.
+        GraspcampError: a malformed head address, station name or node address.
     """
     if not _HEAD.match(head):
         raise GraspcampError(
@@ -50,9 +55,24 @@ def worker_start_command(
             )
         cmd += ["--resources", json.dumps({station_resource(station): 1})]
     cmd += ["--labels", node_labels(station)]
+    if node_ip is not None:
+        cmd += ["--node-ip-address", check_node_ip(node_ip)]
     if block:
         cmd.append("--block")
     return cmd
+
+
+def check_node_ip(address: str) -> str:
+    """``--node-ip-address``: the address this node advertises to the others (an IP)."""
+    import ipaddress
+
+    try:
+        return str(ipaddress.ip_address(address))
+    except ValueError as e:
+        raise GraspcampError(
+            f"--node-ip {address!r} is not an IP address",
+            hint="the address the other machines reach this one at, e.g. 10.0.0.7 or 127.0.0.1",
+        ) from e
 
 
 def node_labels(station: str | None = None) -> str:
@@ -120,11 +140,15 @@ def start_worker(
     driver: str | None = None,
     driver_options: Sequence[str] = (),
     block: bool = False,
+    node_ip: str | None = None,
 ) -> int:
-    """Join ``head`` as a worker node; with ``driver``, start the station's agent too.
+    """Join ``head`` as a worker node; with ``driver``, start the station's agent on it.
 
-    The driver id and options are checked before anything starts. Returns the
-    exit code of ``ray start`` (its output passes through).
+    The driver id and options, and the head's versions, are checked before anything
+    starts. With ``block``, the node runs as our child (``ray start --block``) and
+    Ctrl-C (or SIGTERM) stops that node alone: never ``ray stop``, which would take
+    down every Ray process of the machine, a head on it included. Returns the exit
+    code of ``ray start`` (its output passes through).
     """
     if driver is not None and station is None:
         raise GraspcampError("--driver needs --station", hint="name the station the robot is")
@@ -135,29 +159,67 @@ def start_worker(
         options = parse_driver_options(list(driver_options))
         build_driver(station, driver, options)  # a typo fails here, before the node joins
     check_head_versions(head)
-    # With an agent to start, `ray start` must return first; we block afterwards.
-    code = subprocess.call(
-        worker_start_command(head, cpus=cpus, station=station, block=block and driver is None)
-    )
-    if code or driver is None or station is None:
+    cmd = worker_start_command(head, cpus=cpus, station=station, block=block, node_ip=node_ip)
+    if not block:
+        code = subprocess.call(cmd)
+        if code == 0 and driver is not None and station is not None:
+            _start_agent_on_station_node(head, station, driver, options)
         return code
-    from workers.stations import start_station_agent
+    node = subprocess.Popen(cmd)
+    try:
+        if driver is not None and station is not None:
+            _wait_for_station_node(head, station, node)
+            _start_agent_on_station_node(head, station, driver, options)
+        return node.wait()
+    except KeyboardInterrupt:
+        return _stop_own_node(node)
+    except BaseException:
+        _stop_own_node(node)
+        raise
 
-    connect_ray(head)
-    start_station_agent(station, driver, options)
-    if block:
-        _block_until_interrupted()
-    return 0
+
+def _stop_own_node(node: subprocess.Popen[bytes]) -> int:
+    """Stop the node we started (``ray start --block`` takes its processes with it)."""
+    import signal
+
+    if node.poll() is None:
+        node.send_signal(signal.SIGTERM)
+        try:
+            node.wait(30)
+        except subprocess.TimeoutExpired:
+            node.kill()
+            node.wait()
+    return 130
 
 
-def _block_until_interrupted() -> None:
+def _wait_for_station_node(head: str, station: str, node: subprocess.Popen[bytes]) -> None:
     import time
 
-    try:
-        while True:
-            time.sleep(3600)
-    except KeyboardInterrupt:
-        subprocess.call([sys.executable, "-m", "ray.scripts.scripts", "stop"])
+    from workers.stations.agent import station_node_id
+
+    connect_ray(head)
+    deadline = time.monotonic() + 120
+    while station_node_id(station) is None:
+        if node.poll() is not None:
+            raise GraspcampError(f"ray start exited with code {node.returncode}", hint="see its output above")
+        if time.monotonic() > deadline:
+            raise GraspcampError(f"the node of station {station!r} did not register with the head")
+        time.sleep(0.5)
+
+
+def _start_agent_on_station_node(head: str, station: str, driver: str, options: dict[str, str]) -> None:
+    """Place the agent (which holds the driver) on the node that declared the station.
+
+    On a machine that also runs the head, the driver process may attach to the head's
+    node; the station's own node is the one whose resources name the station.
+    """
+    from workers.stations.agent import start_agent, station_node_id
+
+    connect_ray(head)
+    node_id = station_node_id(station)
+    if node_id is None:
+        raise GraspcampError(f"no live node offers station {station!r}")
+    start_agent(station, driver, options, node_id=node_id)
 
 
 def nodes() -> list[dict[str, Any]]:

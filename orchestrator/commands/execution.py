@@ -380,14 +380,23 @@ def worker_start(
     driver_opt: Annotated[
         list[str] | None, typer.Option("--driver-opt", help="Driver option KEY=VALUE (repeatable).")
     ] = None,
-    block: Annotated[bool, typer.Option("--block", help="Stay in the foreground.")] = False,
+    block: Annotated[bool, typer.Option(
+        "--block", help="Stay in the foreground; Ctrl-C stops this node only.",
+    )] = False,
+    node_ip: Annotated[str | None, typer.Option(
+        "--node-ip", help="The address this node advertises (default: Ray's pick).", show_default=False,
+    )] = None,
 ) -> None:
     """Join the cluster as a Ray worker node (with the station's resource, label and agent)."""
     from orchestrator.cluster import start_worker
 
     code = start_worker(
-        head, cpus=cpus, station=station, driver=driver, driver_options=driver_opt or (), block=block
+        head, cpus=cpus, station=station, driver=driver, driver_options=driver_opt or (), block=block,
+        node_ip=node_ip,
     )
+    if code == 130:
+        _echo("worker node stopped (the rest of the cluster goes on)")
+        return
     if code:
         raise GraspcampError(f"ray start exited with code {code}", hint="see its output above")
     if station:

@@ -54,6 +54,12 @@ def serve(
         int | None,
         typer.Option(help="Campaigns running at once (default: one per 2 cluster CPUs).", show_default=False, min=1),
     ] = None,
+    node_ip: Annotated[
+        str | None,
+        typer.Option("--node-ip", help="The address the Ray head advertises to workers (e.g. 127.0.0.1 "
+                     "on one machine; default: Ray's pick among this machine's interfaces).",
+                     show_default=False),
+    ] = None,
 ) -> None:
     """Run the HTTP service: a queue of campaigns on Ray, with API tokens.
 
@@ -66,7 +72,9 @@ def serve(
     if ray_address and ray_head_port:
         raise GraspcampError("give --ray-address or --ray-head-port, not both")
     warn_if_exposed(host, _err.print)
-    with _ray_head(ray_head_port, ray_head_cpus) as head_address:
+    if node_ip is not None and ray_head_port is None:
+        raise GraspcampError("--node-ip applies to the head that --ray-head-port starts")
+    with _ray_head(ray_head_port, ray_head_cpus, node_ip) as head_address:
         address = head_address or ray_address
         if address and address != "auto":
             # Ray's state API (used by /workers) finds "the latest cluster on this machine"
@@ -78,7 +86,7 @@ def serve(
 
 
 @contextlib.contextmanager
-def _ray_head(port: int | None, cpus: int | None) -> Iterator[str | None]:
+def _ray_head(port: int | None, cpus: int | None, node_ip: str | None = None) -> Iterator[str | None]:
     """Start ``ray start --head --block`` as a child for the service's lifetime."""
     if port is None:
         yield None
@@ -89,12 +97,13 @@ def _ray_head(port: int | None, cpus: int | None) -> Iterator[str | None]:
            "--include-dashboard=false", "--disable-usage-stats", "--labels", node_labels()]  # fmt: skip
     if cpus is not None:
         cmd.append(f"--num-cpus={cpus}")
+    cmd += head_port_options(port, node_ip)
     # Linux: the head dies with us even on kill -9 (PR_SET_PDEATHSIG = 1).
     preexec = _die_with_parent if sys.platform.startswith("linux") else None
     head = subprocess.Popen(cmd, stdout=sys.stderr, preexec_fn=preexec)
     try:
-        _wait_for_port("127.0.0.1", port, head, timeout_s=120.0)
-        yield f"127.0.0.1:{port}"
+        _wait_for_port(node_ip or "127.0.0.1", port, head, timeout_s=120.0)
+        yield f"{node_ip or '127.0.0.1'}:{port}"
     finally:
         with contextlib.suppress(Exception):
             import ray
@@ -105,6 +114,22 @@ def _ray_head(port: int | None, cpus: int | None) -> Iterator[str | None]:
             head.wait(30)
         except subprocess.TimeoutExpired:
             head.kill()
+
+
+# Ray's default range for worker processes' ports; a head port inside it collides.
+RAY_WORKER_PORTS = (10002, 19999)
+
+
+def head_port_options(port: int, node_ip: str | None) -> list[str]:
+    """Extra ``ray start --head`` options: the advertised address, and worker ports moved
+    out of the way of a head port that falls in Ray's default worker range."""
+    from orchestrator.cluster import check_node_ip
+
+    out = [f"--node-ip-address={check_node_ip(node_ip)}"] if node_ip is not None else []
+    low, high = RAY_WORKER_PORTS
+    if low <= port <= high:
+        out += ["--min-worker-port=20002", "--max-worker-port=29999"]
+    return out
 
 
 def _die_with_parent() -> None:

@@ -14,16 +14,57 @@ _out = Console(highlight=False, soft_wrap=True)
 
 
 class TerminalIO:
-    """The operator console on a terminal (or on piped, scripted standard input)."""
+    """The operator console on a terminal (or on piped, scripted standard input).
+
+    Lines are read from the file descriptor with ``select``, never blocking for more
+    than a poll interval, so that a withdrawal is announced while a prompt is open and
+    an emergency stop can be typed while a trial runs.
+    """
+
+    POLL_S = 0.2
+
+    def __init__(self) -> None:
+        self._buffer = b""
+        self._eof = False
 
     def show(self, text: str) -> None:
         _out.print(text, markup=False)
 
-    def ask(self, prompt: str) -> str | None:
-        try:
-            return input(prompt)
-        except EOFError:
-            return None
+    def ask(self, prompt: str, cancelled: Any = lambda: False) -> str | None:
+        from workers.stations.console import INTERRUPTED
+
+        _out.print(prompt, end="", markup=False)
+        _out.file.flush()
+        while True:
+            line = self._line(self.POLL_S)
+            if line is not None or self._eof:
+                return line
+            if cancelled():
+                _out.print("", markup=False)
+                return INTERRUPTED
+
+    def poll(self, timeout_s: float) -> str | None:
+        return self._line(timeout_s)
+
+    def _line(self, timeout_s: float) -> str | None:
+        import os
+        import select
+        import sys
+
+        if b"\n" not in self._buffer and not self._eof:
+            fd = sys.stdin.fileno()
+            ready, _, _ = select.select([fd], [], [], timeout_s)
+            if ready:
+                chunk = os.read(fd, 4096)
+                self._buffer += chunk
+                self._eof = not chunk
+        if b"\n" in self._buffer:
+            line, _, self._buffer = self._buffer.partition(b"\n")
+            return line.decode(errors="replace").rstrip("\r")
+        if self._eof and self._buffer:
+            line, self._buffer = self._buffer, b""
+            return line.decode(errors="replace")
+        return None
 
 
 @station_app.command()

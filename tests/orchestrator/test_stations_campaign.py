@@ -128,7 +128,9 @@ def test_heartbeat_loss_requeues_and_completes_exactly_once(store: Any, emulate:
     watcher = NoteWatcher(store.path, "hb")
     summary = run_bounded(store, "hb")
     notes = watcher.stop()
-    console.join()
+    transcript = console.join()
+    # The operator was told of the trial cut off mid-run, not left looking at "Running...".
+    assert transcript.count("was withdrawn while it ran") == 1, transcript
 
     assert summary.state == "done"
     counts = store.counts("hb")
@@ -137,6 +139,7 @@ def test_heartbeat_loss_requeues_and_completes_exactly_once(store: Any, emulate:
     assert all(r["attempts"] == 1 for r in rows.values()), "an interruption counted as an attempt"
 
     history = emulated.emulator.history()
+    assert [(e["kind"], e["trial"]) for e in history["events"]][:1] == [("fault", 2)]
     ended = [lease["ended"] for lease in history["leases"]]
     assert ended.count("disconnect") == 1 and ended.count("released") == 3
     resets = [run["key"] for run in history["runs"]]
@@ -163,6 +166,29 @@ def test_heartbeat_loss_requeues_and_completes_exactly_once(store: Any, emulate:
         assert log["metadata"]["key"] == key and log["metadata"]["station"] == TEST_STATION
         assert log["channels"]["/hand/state"] >= 20  # 1 s at 25 Hz, logged as for sim
         assert log["outcome"]["prehensile_score"] == float(p)
+
+
+def test_emergency_stop_aborts_the_run_safely_and_requeues_it(store: Any, emulate: Any) -> None:
+    from tests.workers.stations.harness import ScriptedIO
+
+    emulated = emulate()
+    spec = station_spec("estop", 0)
+    _create(store, "estop", [spec])
+    # Confirm, press the emergency stop at once; the trial comes back: confirm and score it.
+    io = ScriptedIO(["y", "y", "3", "4", ""], keys=["s"])
+    console = ConsoleThread(TEST_STATION, [], io, max_trials=1)
+    summary = run_bounded(store, "estop")
+    transcript = console.join()
+
+    assert summary.state == "done"
+    row = store.trial(spec.key)
+    assert (row["state"], row["attempts"], row["prehensile_score"]) == ("done", 1, 3.0)
+    assert "EMERGENCY STOP sent" in transcript and "was withdrawn while it ran" in transcript
+    history = emulated.emulator.history()
+    assert [lease["ended"] for lease in history["leases"]].count("released") >= 1
+    assert len(history["runs"]) == 2  # the stopped run, then the one that was scored
+    assert history["runs"][0]["finished_at"] is None and history["runs"][1]["finished_at"]
+    assert [e["kind"] for e in history["events"]] == ["estop"]  # the driver stopped the robot
 
 
 def test_station_ready_says_why(ray_local: None) -> None:

@@ -108,6 +108,20 @@ class StationAgent:
                 return
 
 
+def station_node_id(name: str) -> str | None:
+    """The live Ray node that declared station ``name`` (its ``station:<name>`` resource)."""
+    import ray
+
+    from workers.stations import station_resources
+
+    (resource,) = station_resources(name)
+    for n in ray.nodes():
+        if n.get("Alive") and resource in (n.get("Resources") or {}):
+            node_id: str = n["NodeID"]
+            return node_id
+    return None
+
+
 def start_agent(
     name: str,
     driver: str,
@@ -116,14 +130,19 @@ def start_agent(
     probe_interval_s: float = DEFAULT_PROBE_INTERVAL_S,
     node_id: str | None = None,
 ) -> Any:
-    """Start (or replace) the detached agent of ``name`` on ``node_id`` (default: this node)."""
+    """Start (or replace) the detached agent of ``name`` on ``node_id``.
+
+    Default: the node that declared the station (the robot is cabled to that machine,
+    which may also run the head: the caller's own node is not necessarily it), else
+    the caller's node.
+    """
     import ray
     from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
     actor_name = agent_actor_name(name)
     with contextlib.suppress(ValueError):  # ValueError: no previous agent
         ray.kill(ray.get_actor(actor_name, namespace=NAMESPACE))
-    node = node_id or ray.get_runtime_context().get_node_id()
+    node = node_id or station_node_id(name) or ray.get_runtime_context().get_node_id()
     actor_cls: Any = ray.remote(StationAgent)
     # The name can linger for a moment after ray.kill: retry briefly.
     deadline = time.monotonic() + 10.0

@@ -36,32 +36,54 @@ QUALITY_SCALE = (
 )
 CONFIRM = ("y", "yes")
 DETACH = ("q", "quit", "detach")
+ESTOP = ("s", "stop")
+INTERRUPTED = "\x00interrupted"
+"""What ``ask`` returns when ``cancelled()`` fired while the operator was being asked."""
 
 
 class OperatorIO(Protocol):
-    """The console's terminal: ``ask`` returns a line, or None at end of input."""
+    """The console's terminal.
+
+    ``ask`` returns a line, None at end of input, or ``INTERRUPTED`` once ``cancelled()``
+    (polled while waiting) is true. ``poll`` returns a line typed within ``timeout_s``
+    without a prompt (the emergency stop while a trial runs), else None.
+    """
 
     def show(self, text: str) -> None: ...
 
-    def ask(self, prompt: str) -> str | None: ...
+    def ask(self, prompt: str, cancelled: Callable[[], bool] = ...) -> str | None: ...
+
+    def poll(self, timeout_s: float) -> str | None: ...
 
 
 @dataclass
 class ScriptedIO:
-    """An ``OperatorIO`` fed from a list of lines, recording everything shown."""
+    """An ``OperatorIO`` fed from a list of lines, recording everything shown.
+
+    ``keys`` are what the operator types while a trial runs (one per ``poll``).
+    """
 
     lines: Iterable[str]
     shown: list[str] = field(default_factory=list)
+    keys: list[str] = field(default_factory=list)
     _it: Iterator[str] | None = None
 
     def show(self, text: str) -> None:
         self.shown.append(text)
 
-    def ask(self, prompt: str) -> str | None:
+    def ask(self, prompt: str, cancelled: Callable[[], bool] = lambda: False) -> str | None:
         self.shown.append(prompt)
+        if cancelled():
+            return INTERRUPTED
         if self._it is None:
             self._it = iter(self.lines)
         return next(self._it, None)
+
+    def poll(self, timeout_s: float) -> str | None:
+        if self.keys:
+            return self.keys.pop(0)
+        time.sleep(min(timeout_s, 0.05))
+        return None
 
     @property
     def transcript(self) -> str:
@@ -200,8 +222,9 @@ class OperatorConsole:
             while max_trials is None or self.scored < max_trials:
                 if stop():
                     break
+                self._offer_estop()
                 try:
-                    request = ray.get(self._actor.next_request.remote(0.5))
+                    request = ray.get(self._actor.next_request.remote(0.2 if self._running else 0.5))
                 except RayActorError as e:
                     raise ConsoleError(
                         f"the operator desk of station {self.station!r} died",
@@ -216,20 +239,57 @@ class OperatorConsole:
         self.io.show(f"Detached from station {self.station} ({self.scored} trials scored).")
         return self.scored
 
+    _running: str | None = None  # the trial confirmed last, until its run ends
+
+    def _offer_estop(self) -> None:
+        """While a confirmed trial runs: an emergency stop on ``s`` + Enter."""
+        import ray
+
+        if self._running is None:
+            return
+        key = self.io.poll(0.3)
+        if key is not None and key.strip().lower() in ESTOP:
+            ray.get(self._actor.emergency_stop.remote(self._running))
+            self.io.show(f"  EMERGENCY STOP sent for trial {self._running[:12]}: the robot stops; "
+                         "the trial goes back to the queue and is not counted.")  # fmt: skip
+            self._running = None
+
     def _serve(self, request: Mapping[str, Any]) -> bool:
         """Handle one request; False when the operator detaches."""
+        import ray
+
         kind = request.get("kind")
+        if kind == "notice":
+            self.io.show(f"  NOTE: {request['text']}")
+            self._running = None
+            return True
+        self._running = None
+        rid = int(request["id"])
+
+        def withdrawn() -> bool:
+            return bool(ray.get(self._actor.withdrawn.remote(rid)))
+
         if kind == "reset":
-            answer = self._ask_reset(request)
+            answer = self._ask_reset(request, withdrawn)
         elif kind == "score":
-            answer = self._ask_scores(request)
+            answer = self._ask_scores(request, withdrawn)
         else:
             answer = {"error": f"unknown request kind {kind!r}"}
         if answer is None:
             return False
-        withdrawn = self._post(int(request["id"]), answer)
-        if withdrawn:
-            self.io.show(f"  That trial was withdrawn ({withdrawn}); nothing was recorded.")
+        if answer.get("interrupted"):
+            notice = ray.get(self._actor.pending_notice.remote())
+            self.io.show(f"  NOTE: {notice or 'that trial was withdrawn; nothing was recorded.'}")
+            self._post(rid, {})  # collect the withdrawal
+            return True
+        if kind == "reset":
+            self._running = str(request["key"])
+        withdrawn_reason = self._post(rid, answer)
+        if withdrawn_reason:
+            self._running = None
+            ray.get(self._actor.pending_notice.remote())  # the same news, told just below
+        if withdrawn_reason:
+            self.io.show(f"  That trial was withdrawn ({withdrawn_reason}); nothing was recorded.")
         elif kind == "score":
             self.scored += 1
             self.io.show("  Scores sent.")
@@ -241,7 +301,9 @@ class OperatorConsole:
         result: str | None = ray.get(self._actor.answer.remote(rid, dict(answer)))
         return result
 
-    def _ask_reset(self, request: Mapping[str, Any]) -> dict[str, Any] | None:
+    def _ask_reset(
+        self, request: Mapping[str, Any], withdrawn: Callable[[], bool]
+    ) -> dict[str, Any] | None:
         placement = request["placement"]
         lines = [
             "",
@@ -259,35 +321,41 @@ class OperatorConsole:
             )
         self.io.show("\n".join(lines))
         while True:
-            reply = self.io.ask("Reset done and workspace clear? [y = run the trial / q = detach] ")
+            reply = self.io.ask("Reset done and workspace clear? [y = run the trial / q = detach] ", withdrawn)
+            if reply == INTERRUPTED:
+                return {"interrupted": True}
             if reply is None or reply.strip().lower() in DETACH:
                 return None
             if reply.strip().lower() in CONFIRM:
-                self.io.show("  Running...")
+                self.io.show("  Running... (s + Enter: emergency stop)")
                 return {"confirmed": True, "at": time.time()}
             self.io.show("  Please answer y (run) or q (detach).")
 
-    def _ask_scores(self, request: Mapping[str, Any]) -> dict[str, Any] | None:
+    def _ask_scores(
+        self, request: Mapping[str, Any], withdrawn: Callable[[], bool]
+    ) -> dict[str, Any] | None:
         self.io.show(
             f"Trial {str(request['key'])[:12]} finished after {float(request.get('duration_s', 0)):.1f} s."
         )
-        prehensile = self._ask_score("Prehensile move", PREHENSILE_SCALE)
-        if prehensile is None:
-            return None
-        quality = self._ask_score(f"Quality of the {request['object']}", QUALITY_SCALE)
-        if quality is None:
-            return None
+        prehensile = self._ask_score("Prehensile move", PREHENSILE_SCALE, withdrawn)
+        if prehensile is None or prehensile == INTERRUPTED:
+            return {"interrupted": True} if prehensile == INTERRUPTED else None
+        quality = self._ask_score(f"Quality of the {request['object']}", QUALITY_SCALE, withdrawn)
+        if quality is None or quality == INTERRUPTED:
+            return {"interrupted": True} if quality == INTERRUPTED else None
         note = self.io.ask("Note (optional, Enter to skip): ")
         note = (note or "").strip() or None
         return {"prehensile": prehensile, "quality": quality, "note": note, "operator": self.operator}
 
-    def _ask_score(self, title: str, scale: Iterable[tuple[int, str]]) -> float | None:
+    def _ask_score(
+        self, title: str, scale: Iterable[tuple[int, str]], withdrawn: Callable[[], bool]
+    ) -> float | str | None:
         self.io.show(f"  {title}, 0-4 (fractions allowed):")
         self.io.show("\n".join(f"    {value} - {text}" for value, text in scale))
         while True:
-            reply = self.io.ask(f"  {title} score: ")
-            if reply is None:
-                return None
+            reply = self.io.ask(f"  {title} score: ", withdrawn)
+            if reply is None or reply == INTERRUPTED:
+                return reply
             value = parse_score(reply)
             if value is not None:
                 return value

@@ -9,6 +9,11 @@ you saw) and waits for the answer; the console takes requests one at a time,
 asks the operator and posts the answer. A trial that gives up (its station was
 lost while waiting) withdraws its request.
 
+Besides requests, the desk carries notices for the operator (a trial withdrawn
+while it ran or while its prompt was open: shown within ``POLL_S``) and the
+emergency stop: while a trial runs, the console may ask for it, and the trial's
+step loop sees it within ``ESTOP_POLL_S`` and aborts safely (re-queued, not counted).
+
 Blinding happens here, on the trial side, before anything leaves the station
 node: a blinded request carries no policy, block, trained-on object or
 condition, so no console can show them.
@@ -23,13 +28,14 @@ from collections import deque
 from collections.abc import Callable, Mapping
 from typing import TYPE_CHECKING, Any
 
-from workers.stations.protocol import OperatorDetachedError, Placement
+from workers.stations.protocol import OperatorDetachedError, OperatorStopError, Placement
 
 if TYPE_CHECKING:
     from workers.trial import TrialSpec
 
 NAMESPACE = "graspcamp"
 POLL_S = 0.5
+ESTOP_POLL_S = 0.1
 
 
 def desk_actor_name(station: str) -> str:
@@ -88,13 +94,16 @@ class OperatorDesk:
         self._withdrawn: dict[int, str] = {}
         self._closed = False
         self._waiting = 0  # trials blocked in wait_answer
+        self._notices: deque[str] = deque()
+        self._running: str | None = None  # key of the trial whose robot moves now
+        self._estop: set[str] = set()  # keys whose run the operator stopped (until it ends)
 
     def ping(self) -> dict[str, Any]:
         """Who is attached and how many requests wait (``station_ready`` calls this)."""
         with self._cond:
             return {
                 "station": self.station, "operator": self.operator, "attached_at": self.attached_at,
-                "pending": len(self._queue), "closed": self._closed,
+                "pending": len(self._queue), "closed": self._closed, "running": self._running,
             }  # fmt: skip
 
     # ----------------------------------------------------------- trial side
@@ -131,23 +140,67 @@ class OperatorDesk:
         """The trial no longer needs the answer (its station was lost)."""
         with self._cond:
             if rid in self._requests:
-                self._requests.pop(rid)
+                request = self._requests.pop(rid)
                 self._withdrawn[rid] = reason
                 if rid in self._queue:
                     self._queue.remove(rid)
+                key = str(request.get("key", "?"))[:12]
+                self._notices.append(f"Trial {key} was withdrawn ({reason}): it goes back to the queue.")
                 self._cond.notify_all()
+
+    def run_started(self, key: str) -> None:
+        """The robot of the confirmed trial ``key`` moves now."""
+        with self._cond:
+            self._running = key
+
+    def run_ended(self, key: str, withdrawn: str | None = None) -> None:
+        """The run of ``key`` is over; ``withdrawn`` says why it was cut short, if it was."""
+        with self._cond:
+            if self._running == key:
+                self._running = None
+            self._estop.discard(key)  # a re-queued trial keeps its key: its next run is new
+            if withdrawn is not None:
+                self._notices.append(
+                    f"Trial {key[:12]} was withdrawn while it ran ({withdrawn}): it goes back to "
+                    "the queue, nothing was recorded."
+                )
+            self._cond.notify_all()
+
+    def estop_requested(self, key: str) -> bool:
+        """Whether the operator asked to stop the run of ``key`` (the trial polls this)."""
+        with self._cond:
+            return key in self._estop
 
     # --------------------------------------------------------- console side
     def next_request(self, timeout_s: float) -> dict[str, Any] | None:
-        """The oldest unanswered request, or None within ``timeout_s``."""
+        """A notice (``{"kind": "notice", "text"}``) first, else the oldest unanswered
+        request, or None within ``timeout_s``."""
         deadline = time.monotonic() + timeout_s
         with self._cond:
-            while not self._queue:
+            while not self._queue and not self._notices:
                 left = deadline - time.monotonic()
                 if left <= 0 or self._closed:
                     return None
                 self._cond.wait(left)
+            if self._notices:
+                return {"kind": "notice", "text": self._notices.popleft()}
             return dict(self._requests[self._queue[0]])
+
+    def withdrawn(self, rid: int) -> bool:
+        """Whether request ``rid`` was withdrawn (a console polls this while it asks)."""
+        with self._cond:
+            return rid in self._withdrawn
+
+    def pending_notice(self) -> str | None:
+        """The oldest notice, taken (a console polls this while its prompt is open)."""
+        with self._cond:
+            return self._notices.popleft() if self._notices else None
+
+    def emergency_stop(self, key: str) -> None:
+        """Stop the run of ``key`` (now, or at its first step if it has not started yet)."""
+        with self._cond:
+            self._estop.add(key)
+            self._cond.notify_all()
 
     def answer(self, rid: int, answer: Mapping[str, Any]) -> str | None:
         """Answer ``rid``; returns the withdrawal reason if the trial withdrew it, else None."""
@@ -207,6 +260,8 @@ class OperatorLink:
         import ray
 
         self.station = station
+        self._estop_ref: Any = None  # the one estop_requested call in flight
+        self._estop_at = 0.0
         try:
             self._actor = ray.get_actor(desk_actor_name(station), namespace=NAMESPACE)
         except ValueError as e:
@@ -214,6 +269,42 @@ class OperatorLink:
                 f"no operator is attached to station {station!r}",
                 hint=f"run `graspcamp station attach {station}`; the trial is re-queued",
             ) from e
+
+    def run_started(self, key: str) -> None:
+        import ray
+
+        ray.get(self._actor.run_started.remote(key))
+        self._estop_ref, self._estop_at = None, 0.0
+
+    def run_ended(self, key: str, withdrawn: str | None = None) -> None:
+        """Best effort: a console that went away needs no notice."""
+        import ray
+
+        try:
+            ray.get(self._actor.run_ended.remote(key, withdrawn), timeout=5)
+        except Exception:
+            return
+
+    def check_estop(self, key: str) -> None:
+        """Raise ``OperatorStopError`` once the operator asked to stop ``key``'s run.
+
+        Called on every control step: it asks the desk at most every ``ESTOP_POLL_S``,
+        with one call in flight and never waited for, so the step loop keeps its pace.
+        """
+        import ray
+
+        ref = self._estop_ref
+        if ref is not None:
+            ready, _ = ray.wait([ref], timeout=0)
+            if not ready:
+                return
+            self._estop_ref = None
+            if ray.get(ref):
+                raise OperatorStopError(f"the operator of station {self.station!r} stopped the run")
+        now = time.monotonic()
+        if now - self._estop_at >= ESTOP_POLL_S:
+            self._estop_at = now
+            self._estop_ref = self._actor.estop_requested.remote(key)
 
     def ask(self, request: Mapping[str, Any], alive: Callable[[], None] = lambda: None) -> dict[str, Any]:
         """Post ``request`` and block until the operator answers.

@@ -95,6 +95,7 @@ class Emulator:
         self._step = 0
         self._run_wall0: float | None = None
         self._estopped = False
+        self._events: list[dict[str, Any]] = []  # faults fired and e-stops, for logs and tests
         self._down_until = 0.0
         self._stall_until = 0.0
         self._slow: Fault | None = None
@@ -224,6 +225,7 @@ class Emulator:
         with self._lock:
             return {
                 "ok": True, "leases": list(self._history), "runs": list(self._runs),
+                "events": list(self._events),
                 "delayed": dict(self._delayed), "busy_refusals": self._busy_refusals,
             }  # fmt: skip
 
@@ -264,6 +266,7 @@ class Emulator:
     def _op_estop(self, req: Mapping[str, Any]) -> dict[str, Any]:
         # Anyone may stop the robot, lease or not: that is what an e-stop is.
         with self._lock:
+            self._log_event("estop", str(req.get("reason", "")))
             self._emergency_stop()
         return {"ok": True}
 
@@ -336,6 +339,13 @@ class Emulator:
                 break
         self._lease = None
 
+    def _log_event(self, kind: str, what: str) -> None:
+        """Every fault it injects and every e-stop, on stderr as it happens (and in history)."""
+        event = {"at": time.time(), "kind": kind, "what": what, "trial": self._trial, "step": self._step}
+        self._events.append(event)
+        print(f"[emulator {self.name}] {kind}: {what} (trial {self._trial}, step {self._step})",
+              file=sys.stderr, flush=True)  # fmt: skip
+
     def _emergency_stop(self) -> None:
         self._estopped = True
         self.robot.stop()
@@ -346,6 +356,7 @@ class Emulator:
             self._slow = None
         due = [f for f in self._faults if f.matches(op, self._trial, self._step)]
         for fault in due:
+            self._log_event("fault", fault.describe())
             if fault.kind != "slow" or fault.trial != 0:
                 self._faults.remove(fault)
             if fault.kind == "slow":

@@ -46,6 +46,11 @@ class OperatorDetachedError(StationLostError):
     """No operator is attached to the station, or the operator detached mid-trial."""
 
 
+class OperatorStopError(StationLostError):
+    """The operator pressed the emergency stop during the run: the robot stops, the
+    trial is re-queued and never counted."""
+
+
 class StationConfigError(WorkerError):
     """A station's driver options are wrong (unknown option, bad value)."""
 

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, Literal
 from workers.errors import StationLostError, WorkerError
 from workers.stations.protocol import (
     OperatorDetachedError,
+    OperatorStopError,
     Placement,
     StationBusyError,
     StationConfigError,
@@ -35,6 +36,7 @@ from workers.trial import Outcome
 
 if TYPE_CHECKING:
     from workers.mcap_log import Primitive, TrialLog
+    from workers.stations.desk import OperatorLink
     from workers.trial import TrialSpec
 
 
@@ -69,7 +71,13 @@ def run_station_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | No
             with log:
                 log.scene(scene_primitives(spec, placement))
                 log.event(0.0, "reset_confirmed", placement=placement.instructions)
-                run = driver.run(spec, policy, lambda step: _log_step(log, step))
+                desk.run_started(spec.key)
+                try:
+                    run = driver.run(spec, policy, lambda step: _run_step(log, desk, spec.key, step))
+                except StationLostError as e:  # the console announces it at once
+                    desk.run_ended(spec.key, withdrawn=str(e))
+                    raise
+                desk.run_ended(spec.key)
                 log.event(run.duration_s, "run_end", steps=run.steps)
                 # The run is over and its data complete: a station lost while the
                 # operator scores does not void the trial, so no liveness check here.
@@ -80,7 +88,7 @@ def run_station_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | No
                 outcome = scored_outcome(spec, run, answer, station=name)
                 log.outcome(outcome.to_dict())
     except StationLostError as e:
-        if not isinstance(e, OperatorDetachedError | StationBusyError):
+        if not isinstance(e, OperatorDetachedError | StationBusyError | OperatorStopError):
             report_station_lost(name, str(e))
         raise
     return outcome, log.data
@@ -128,6 +136,13 @@ def meets_success(criteria: Mapping[str, Any], prehensile: float, quality: float
     return prehensile >= float(criteria.get("min_prehensile", 4.0)) and quality >= float(
         criteria.get("min_quality", 0.0)
     )
+
+
+def _run_step(log: TrialLog, desk: OperatorLink, key: str, step: StationStep) -> None:
+    """One control step: log it, then honour the operator's emergency stop (raising makes
+    the driver stop the robot and release the lease)."""
+    _log_step(log, step)
+    desk.check_estop(key)
 
 
 def _log_step(log: TrialLog, step: StationStep) -> None:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 
 import pytest
 
 from tests.workers.stations.harness import ConsoleThread, wait_for_actor
-from workers.stations.console import OperatorConsole, ScriptedIO, parse_score
+from workers.stations.console import INTERRUPTED, OperatorConsole, ScriptedIO, parse_score
 from workers.stations.desk import OperatorLink, desk_actor_name, trial_view
 from workers.stations.protocol import OperatorDetachedError, Placement
 from workers.trial import TrialSpec
@@ -95,21 +95,23 @@ def test_end_of_input_detaches(station: str) -> None:
     console.join()
 
 
-class GatedIO(ScriptedIO):
-    """Scripted input that the operator types only once ``gate`` opens."""
+class ThinkingIO(ScriptedIO):
+    """An operator who has not answered yet: ``ask`` waits, watching ``cancelled``
+    as the terminal does (``TerminalIO`` polls it between reads)."""
 
-    def __init__(self, lines: list[str], gate: threading.Event) -> None:
-        super().__init__(lines)
-        self.gate = gate
+    def ask(self, prompt: str, cancelled: Callable[[], bool] = lambda: False) -> str | None:
+        self.shown.append(prompt)
+        deadline = time.monotonic() + 20
+        while time.monotonic() < deadline:
+            if cancelled():
+                return INTERRUPTED
+            time.sleep(0.05)
+        return None
 
-    def ask(self, prompt: str) -> str | None:
-        self.gate.wait(20)
-        return super().ask(prompt)
 
-
-def test_withdrawn_request_is_not_recorded(station: str) -> None:
-    gate, stop = threading.Event(), threading.Event()
-    console = ConsoleThread(station, [], GatedIO(["y"], gate), stop=stop.is_set)
+def test_a_withdrawal_is_announced_while_the_prompt_is_open(station: str) -> None:
+    stop = threading.Event()
+    console = ConsoleThread(station, [], ThinkingIO([]), stop=stop.is_set)
 
     def station_lost() -> None:
         # The console shows the trial to the operator: now the station drops.
@@ -119,14 +121,15 @@ def test_withdrawn_request_is_not_recorded(station: str) -> None:
     link = OperatorLink(station)
     with pytest.raises(OperatorDetachedError, match="station lost"):
         link.ask({"kind": "reset", **trial_view(_spec("f" * 40), PLACEMENT, station)}, alive=station_lost)
-    gate.set()  # the operator confirms a trial that no longer waits
-    deadline = time.monotonic() + 20
-    while not any("withdrawn" in s for s in console.io.shown) and time.monotonic() < deadline:
-        time.sleep(0.05)
+    withdrawn_at = time.monotonic()
+    while not any("withdrawn" in s for s in console.io.shown) and time.monotonic() < withdrawn_at + 20:
+        time.sleep(0.02)
+    told_after = time.monotonic() - withdrawn_at
     stop.set()
     transcript = console.join()
-    assert "That trial was withdrawn (station lost while waiting)" in transcript
-    assert "Running..." in transcript and "Scores sent" not in transcript
+    assert "was withdrawn (station lost while waiting)" in transcript
+    assert told_after < 1.0, f"the operator learned of it after {told_after:.2f} s"
+    assert "Running..." not in transcript and "Scores sent" not in transcript
 
 
 def test_second_console_is_refused(station: str) -> None:
