@@ -158,8 +158,8 @@ def start_worker(
 
         options = parse_driver_options(list(driver_options))
         build_driver(station, driver, options)  # a typo fails here, before the node joins
-    check_head_versions(head)
     cmd = worker_start_command(head, cpus=cpus, station=station, block=block, node_ip=node_ip)
+    check_head_versions(head)
     if not block:
         code = subprocess.call(cmd)
         if code == 0 and driver is not None and station is not None:

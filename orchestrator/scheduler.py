@@ -379,7 +379,7 @@ class _CampaignRun:
             self._submit_trials(batch, None)
             cpu_tasks += 1
         busy = {t.station for t in self.inflight.values() if t.station}
-        notes = []
+        waiting: list[tuple[str, str]] = []
         for station, q in self.stations.items():
             if not q or station in busy:
                 continue
@@ -387,8 +387,8 @@ class _CampaignRun:
             if ok:
                 self._submit_trials([q.popleft()], station)
             else:
-                notes.append(f"station {station}: {reason}")
-        self.gate.publish(self.store, self.name, notes)
+                waiting.append((station, reason))
+        self.gate.publish(self.store, self.name, waiting)
 
     def _submit_trials(self, batch: list[PendingTrial], station: str | None) -> None:
         keys = sorted({s.training_key for s in batch if s.training_key})

@@ -149,7 +149,7 @@ class Service:
         """
         out = self.store.counts(record.name)
         out.update(
-            state=record.state, owner=record.owner, priority=record.priority, note=record.note,
+            state=record.state, owner=record.owner, priority=record.priority, note=record.note, waiting=record.waiting,
             spec_hash=record.spec_hash, created_at=record.created_at, started_at=record.started_at,
             finished_at=record.finished_at,
         )  # fmt: skip

@@ -85,9 +85,12 @@ class StationGate:
         self._unhealthy[station] = reason
         self._checked.pop(station, None)
 
-    def publish(self, store: Store, campaign: str, notes: Sequence[str]) -> None:
-        """Show why station trials wait in the campaign's note (written only on change)."""
-        note = "; ".join(notes) or None
+    def publish(self, store: Store, campaign: str, waiting: Sequence[tuple[str, str]]) -> None:
+        """Show why station trials wait, ``(station, reason)`` each, in the campaign's
+        note and its ``waiting`` list (written only on change)."""
+        note = "; ".join(f"station {station}: {reason}" for station, reason in waiting) or None
         if note != self._note:
             self._note = note
-            store.set_note(campaign, note)
+            store.set_note(
+                campaign, note, waiting=[{"station": s, "reason": r} for s, r in waiting]
+            )

@@ -246,10 +246,17 @@ class Store:
                 (state, note, now, state, now, state, now, name),
             )
 
-    def set_note(self, name: str, note: str | None) -> None:
-        """Set the human-readable note shown by ``status`` (None clears it)."""
+    def set_note(
+        self, name: str, note: str | None, *, waiting: Sequence[Mapping[str, str]] | None = None
+    ) -> None:
+        """Set the human-readable note shown by ``status`` (None clears it) and, for
+        station holds, why each station's trials wait (``[{"station", "reason"}]``)."""
+        waiting_json = json.dumps([dict(w) for w in waiting]) if waiting else None
         with self.transaction() as conn:
-            conn.execute("UPDATE campaigns SET note = ? WHERE name = ?", (note, name))
+            conn.execute(
+                "UPDATE campaigns SET note = ?, waiting_json = ? WHERE name = ?",
+                (note, waiting_json, name),
+            )
 
     def cancel_campaign(self, name: str) -> int:
         """Cancel: every pending or running trial becomes cancelled; returns how many.

@@ -77,6 +77,8 @@ CREATE TABLE IF NOT EXISTS trial_errors (
     reset_at REAL NOT NULL
 );
 CREATE INDEX IF NOT EXISTS trial_errors_by_key ON trial_errors (key, id);
+-- Why a campaign's station trials wait, per station: [{"station", "reason"}] (status json).
+ALTER TABLE campaigns ADD COLUMN waiting_json TEXT;
 """
 
 MIGRATIONS: tuple[tuple[int, str, str], ...] = (

@@ -36,6 +36,14 @@ class CampaignRecord:
     runner: str | None
     heartbeat_at: float | None
     note: str | None
+    waiting_json: str | None = None
+
+    @property
+    def waiting(self) -> list[dict[str, str]]:
+        """Why station trials wait: ``[{"station", "reason"}]`` (empty when none wait)."""
+        import json
+
+        return list(json.loads(self.waiting_json)) if self.waiting_json else []
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)

@@ -80,6 +80,7 @@ class NoteWatcher:
 
     def __init__(self, store_path: Path, campaign: str) -> None:
         self.notes: list[str] = []
+        self.waiting: list[list[dict[str, str]]] = []  # what `status --format json` shows
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._watch, args=(store_path, campaign), daemon=True)
         self._thread.start()
@@ -89,9 +90,11 @@ class NoteWatcher:
 
         with Store(path) as store:
             while not self._stop.wait(0.05):
-                note = store.campaign(campaign).note
+                record = store.campaign(campaign)
+                note = record.note
                 if note and (not self.notes or self.notes[-1] != note):
                     self.notes.append(note)
+                    self.waiting.append(record.waiting)
 
     def stop(self) -> list[str]:
         self._stop.set()
@@ -148,8 +151,11 @@ def test_heartbeat_loss_requeues_and_completes_exactly_once(store: Any, emulate:
     (lost_key,) = {k for k in resets if resets.count(k) == 2}
     assert resets[1] == lost_key  # the second trial was the one cut off mid-run
 
-    # While the station was down, the campaign said why its station trials waited.
+    # While the station was down, the campaign said why its station trials waited,
+    # in its note and, per station, in the structured form of `status --format json`.
     assert any("lost" in n and TEST_STATION in n for n in notes), notes
+    assert any(w and w[0]["station"] == TEST_STATION and "lost" in w[0]["reason"]
+               for w in watcher.waiting), watcher.waiting  # fmt: skip
 
     # Scores are the operator's, per trial, in the order the trials finished on the robot.
     given = [s for s in scores if s]
