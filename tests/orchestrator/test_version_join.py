@@ -4,49 +4,24 @@ from __future__ import annotations
 
 import json
 import os
-import signal
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 
-from orchestrator.cluster import check_head_versions, node_labels
+from orchestrator.cluster import check_head_versions
 from orchestrator.errors import GraspcampError
-from tests.orchestrator.service_server import free_port
+from tests.orchestrator.ray_head import ray_head
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
 def head(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """A real Ray head with our version labels (stopped by signal: never `ray stop`)."""
-    port = free_port()
-    tmp = tmp_path_factory.mktemp("ray")
-    cmd = [sys.executable, "-m", "ray.scripts.scripts", "start", "--head", f"--port={port}", "--block",
-           "--num-cpus=0", "--include-dashboard=false", "--disable-usage-stats",
-           f"--temp-dir={tmp}", "--labels", node_labels()]  # fmt: skip
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)  # fmt: skip
-    address = f"127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
-    while True:
-        try:
-            check_head_versions(address, timeout_s=5)
-            break
-        except GraspcampError:
-            if time.monotonic() > deadline or proc.poll() is not None:
-                os.killpg(proc.pid, signal.SIGKILL)
-                pytest.fail("the Ray head did not come up")
-            time.sleep(1)
-    yield address
-    os.killpg(proc.pid, signal.SIGTERM)
-    try:
-        proc.wait(30)
-    except subprocess.TimeoutExpired:
-        os.killpg(proc.pid, signal.SIGKILL)
+    with ray_head() as address:
+        yield address
 
 
 def test_same_versions_join(head: str) -> None:
