@@ -185,6 +185,10 @@ class CampaignQueue:
         with self._cond:
             return sorted(self._runs)
 
+    def slots(self) -> int:
+        """How many campaigns may run at once right now."""
+        return self._slots()
+
     def order(self) -> list[str]:
         """Queued campaign names in the order they would start."""
         with self._cond:

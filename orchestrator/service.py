@@ -11,10 +11,12 @@ Routes (every one but ``/health`` needs ``Authorization: Bearer <token>``):
     GET  /campaigns/{name}/report?format=json|md|html
     POST /campaigns/{name}/report/files             (re)write the report; lists its files
     GET  /campaigns/{name}/report/files/{file}
-    GET  /campaigns/{name}/trials?offset&limit&state&policy&object&...
+    GET  /campaigns/{name}/trials?offset&limit&state&policy&object&success&...
     GET  /campaigns/{name}/trials/{key}  |  /trials/{key}/mcap
     GET  /workers                                   Ray nodes
     GET  /artifacts  |  /artifacts/{key}            training artifacts
+    GET  /  and /web/{file}                         the web view (``orchestrator.web``): no
+                                                    data in it; its own JSON routes need a token
 
 Users see, cancel and resume their own campaigns; admins every one. Another
 user's campaign answers 404, as a missing one does. Hostile input is refused
@@ -383,6 +385,7 @@ def create_app(
         limit: Annotated[int, Query(ge=1, le=1000)] = 100,
         state: str | None = None, policy: str | None = None, object: str | None = None,
         block: str | None = None, trained_on: str | None = None, condition: str | None = None,
+        success: bool | None = None,
     ) -> dict[str, Any]:  # fmt: skip
         svc.campaign(name, user)
         wanted = {"policy": policy, "object": object, "block": block, "trained_on": trained_on,
@@ -392,6 +395,7 @@ def create_app(
         rows = [
             r for r in svc.store.trial_rows(name, states=states)
             if all(str(r[k]) == v for k, v in wanted.items())
+            and (success is None or r["success"] is success)
         ]  # fmt: skip
         return {"campaign": name, "total": len(rows), "offset": offset, "limit": limit,
                 "trials": rows[offset : offset + limit]}  # fmt: skip
@@ -450,6 +454,9 @@ def create_app(
             raise HTTPException(404, f"no artifact {key!r}")
         return Response(store.get(key), media_type="application/octet-stream")
 
+    from orchestrator.web import web_router
+
+    app.include_router(web_router())
     return app
 
 
