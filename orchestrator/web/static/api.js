@@ -34,11 +34,19 @@ async function failure(res) {
   return new ApiError(res.status, message);
 }
 
+// Trial seeds are 64-bit integers: a JavaScript number would round them, so integers
+// beyond 2^53 keep their exact digits as strings (where the browser gives the source).
+export function parseJson(text) {
+  return JSON.parse(text, (_key, value, context) =>
+    (typeof value === "number" && !Number.isSafeInteger(value) && Number.isInteger(value) && context && context.source
+      ? context.source : value));
+}
+
 // GET (or another method) a JSON route; throws ApiError with the server's own message.
 export async function api(path, { method = "GET", signal } = {}) {
   const res = await fetch(path, { method, headers: headers({ Accept: "application/json" }), signal });
   if (!res.ok) throw await failure(res);
-  return res.json();
+  return parseJson(await res.text());
 }
 
 // A route's body as an object URL (plots, downloads): links cannot carry the token.
@@ -85,7 +93,7 @@ export async function follow(path, onEvent, signal, { retryMs = 2000 } = {}) {
             else if (line.startsWith("data:")) data.push(line.slice(5).replace(/^ /, ""));
           }
           if (!data.length) continue;
-          onEvent(type, JSON.parse(data.join("\n")));
+          onEvent(type, parseJson(data.join("\n")));
           if (type === "end") ended = true;
         }
       }

@@ -15,7 +15,7 @@ const SVG = "http://www.w3.org/2000/svg";
 
 function ciBar(rate, lo, hi) {
   const svg = document.createElementNS(SVG, "svg");
-  svg.setAttribute("viewBox", "0 0 100 10");
+  svg.setAttribute("viewBox", "-3 0 106 10"); // room for the dot at 0% and 100%
   svg.setAttribute("class", "ci");
   const add = (tag, attrs) => {
     const el = document.createElementNS(SVG, tag);
@@ -97,7 +97,7 @@ export async function renderCampaign(root, { name }, ctx) {
   const cells = h("section", { id: "cells-section" }, h("p", { class: "empty" }, "loading…"));
   const comparisons = h("section", {});
   const training = h("section", {}, h("p", { class: "empty" }, "loading…"));
-  const plots = h("div", { class: "plots", id: "plots" });
+  const plots = h("div", { class: "plots", id: "plots" }, h("p", { class: "empty" }, "drawing the report's plots…"));
   const events = h("section", {});
   const plotsButton = h("button", { type: "button", onclick: () => loadPlots() }, "Redraw plots");
   replace(root,

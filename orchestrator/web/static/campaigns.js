@@ -52,7 +52,8 @@ export function actions(c, refresh) {
 
 export function rateText(live) {
   if (!live) return ["–", "–"];
-  return [live.rate > 0 ? `${num(live.rate, 1)}/s` : "–", live.state === "running" ? duration(live.eta_s) : "–"];
+  if (live.state !== "running") return ["–", "–"];
+  return [live.rate > 0 ? `${num(live.rate, 1)}/s` : "–", duration(live.eta_s)];
 }
 
 export async function renderCampaigns(root, _params, ctx) {

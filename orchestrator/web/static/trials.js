@@ -78,8 +78,10 @@ export async function renderTrials(root, { name, query }, ctx) {
 
 function score(value, labels) {
   if (value === null || value === undefined) return "–";
+  // Operators score whole steps; the simulation's scores may fall between two of them.
   const label = labels[Math.round(value)];
-  return `${num(value, 1)}${label ? ` (${label})` : ""}`;
+  const near = Number.isInteger(value) ? "" : "nearest: ";
+  return `${num(value, 1)}${label ? ` (${near}${Math.round(value)} ${label})` : ""}`;
 }
 
 export async function renderTrial(root, { name, key }, ctx) {
