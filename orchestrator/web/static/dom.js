@@ -1,4 +1,4 @@
-// DOM building without innerHTML: every value from the API lands in a text node.
+// DOM building with createElement only (never HTML strings): every API value is a text node.
 
 export function h(tag, attrs = {}, ...children) {
   const el = document.createElement(tag);
