@@ -3,7 +3,8 @@
 Debian's ``chromium`` is started with a fresh profile and ``--remote-debugging-port=0``;
 its page is driven through one DevTools WebSocket (the ``websockets`` package, which
 uvicorn already brings). It records every request the page makes, every uncaught
-exception and every console error (a Content-Security-Policy refusal is one), so a
+exception and every console error (a Content-Security-Policy refusal is one) apart
+from the server's 4xx answers, so a
 test can assert that the pages load nothing from outside the server and throw nothing.
 """
 
@@ -59,10 +60,14 @@ class Browser:
         port = int(port_file.read_text().split()[0])
         with urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list", timeout=timeout_s) as r:
             pages = [t for t in json.load(r) if t["type"] == "page"]
-        self._ws = connect(pages[0]["webSocketDebuggerUrl"], max_size=None, open_timeout=timeout_s)
+        self._stack = contextlib.ExitStack()
+        self._ws = self._stack.enter_context(
+            connect(pages[0]["webSocketDebuggerUrl"], max_size=None, open_timeout=timeout_s)
+        )
         self._ids = itertools.count(1)
         self.requests: list[str] = []
         self.errors: list[str] = []
+        self.refused: list[str] = []  # requests the server answered 4xx
         for domain in ("Page", "Runtime", "Network", "Log"):
             self.send(f"{domain}.enable")
         self.send("Page.setDownloadBehavior", behavior="allow", downloadPath=str(self.downloads))
@@ -93,10 +98,13 @@ class Browser:
             self.errors.append(" ".join(str(a.get("value", a.get("description", ""))) for a in params["args"]))
         elif method == "Log.entryAdded" and params["entry"]["level"] == "error":
             entry = params["entry"]
-            # A refused token is the page working as meant (the 401 it shows); refusals of
-            # anything else, CSP violations first, are failures.
-            if "status of 401" not in entry.get("text", ""):
-                self.errors.append(f"{entry.get('source')}: {entry.get('text')} {entry.get('url', '')}")
+            text = f"{entry.get('text')} {entry.get('url', '')}"
+            # The server refusing a request (401, 404) is a page showing what a token may not
+            # see; anything else logged as an error, CSP violations first, is a failure.
+            if entry.get("source") == "network" and "responded with a status of 4" in text:
+                self.refused.append(text)
+            else:
+                self.errors.append(f"{entry.get('source')}: {text}")
 
     def evaluate(self, expression: str) -> Any:
         """The value of a JavaScript expression in the page (promises awaited)."""
@@ -105,13 +113,12 @@ class Browser:
             raise RuntimeError(f"{expression}: {result['exceptionDetails'].get('exception', {}).get('description')}")
         return result["result"].get("value")
 
-    def wait(self, expression: str, what: str, timeout_s: float = 30.0) -> Any:
-        """Poll ``expression`` until it is truthy; AssertionError naming ``what`` after the bound."""
+    def wait(self, expression: str, what: str, timeout_s: float = 30.0) -> None:
+        """Poll ``expression`` until it is truthy in JavaScript; AssertionError naming ``what`` after the bound."""
         deadline = time.monotonic() + timeout_s
         while True:
-            value = self.evaluate(expression)
-            if value:
-                return value
+            if self.evaluate(f"!!({expression})"):
+                return
             if time.monotonic() > deadline:
                 text = self.evaluate("document.body ? document.body.innerText.slice(0, 2000) : ''")
                 raise AssertionError(f"timed out after {timeout_s:.0f} s waiting for {what}; the page shows:\n{text}")
@@ -145,7 +152,7 @@ class Browser:
 
     def close(self) -> None:
         with contextlib.suppress(Exception):
-            self._ws.close()
+            self._stack.close()
         if self.process.poll() is None:
             self.process.terminate()
             try:

@@ -24,13 +24,13 @@ function headers(extra = {}) {
   return t ? { ...extra, Authorization: `Bearer ${t}` } : extra;
 }
 
-async function failure(res) {
+async function failure(res, { signingIn = false } = {}) {
   let message = `${res.status} ${res.statusText}`;
   try {
     const body = await res.json();
     if (body && body.detail) message = typeof body.detail === "string" ? body.detail : JSON.stringify(body.detail);
   } catch (_) { /* not JSON: keep the status line */ }
-  if (res.status === 401) window.dispatchEvent(new CustomEvent("graspcamp:unauthorized", { detail: message }));
+  if (res.status === 401 && !signingIn) window.dispatchEvent(new CustomEvent("graspcamp:unauthorized", { detail: message }));
   return new ApiError(res.status, message);
 }
 
@@ -43,9 +43,10 @@ export function parseJson(text) {
 }
 
 // GET (or another method) a JSON route; throws ApiError with the server's own message.
-export async function api(path, { method = "GET", signal } = {}) {
+// A 401 signs the user out, unless the request is the sign-in's own check of the token.
+export async function api(path, { method = "GET", signal, signingIn = false } = {}) {
   const res = await fetch(path, { method, headers: headers({ Accept: "application/json" }), signal });
-  if (!res.ok) throw await failure(res);
+  if (!res.ok) throw await failure(res, { signingIn });
   return parseJson(await res.text());
 }
 

@@ -54,7 +54,7 @@ function renderLogin(message) {
     e.preventDefault();
     setToken(input.value.trim());
     try {
-      me = await api("/me");
+      me = await api("/me", { signingIn: true });
     } catch (err) {
       setToken(null);
       error.hidden = false;
