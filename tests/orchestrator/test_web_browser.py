@@ -69,11 +69,11 @@ def test_a_wrong_token_sees_nothing(server: Lab, browser: Browser, shots: Path) 
     sign_in(browser, server, "gct_not-a-token")
     browser.wait("!document.getElementById('login-error').hidden", "the refusal")
     assert browser.text("#login-error") == "The server refused this token."
+    browser.screenshot(shots / "login-refused.png")
     browser.evaluate("location.hash = '#/campaigns/web-secret'; true")
     browser.wait("!!document.getElementById('token')", "the sign-in form again")
     assert "web-secret" not in visible_text(browser)
     assert browser.evaluate("sessionStorage.length") == 0  # the refused token is not kept
-    browser.screenshot(shots / "login-refused.png")
 
 
 def test_log_in_and_watch_a_running_campaign_update_to_done(server: Lab, browser: Browser, shots: Path) -> None:

@@ -133,7 +133,7 @@ export async function renderCampaign(root, { name }, ctx) {
       h("div", { class: "progress big" }, progressBar(snap)),
       h("p", { class: "counts", id: "counts" },
         `${snap.done} done · ${snap.errored} errored · ${snap.running} running · ${snap.pending} pending · ${snap.cancelled} cancelled · ${snap.total} trials`
-        + ` · ${rate} · ETA ${eta}`),
+        + (snap.state === "running" ? ` · ${rate} · ETA ${eta}` : "")),
       policiesTable(snap));
   }
 
