@@ -307,6 +307,7 @@ def create_app(
             latest = (latest + page)[-20:]
             page = svc.store.events(name, after_id=page[-1]["id"]) if len(page) == 1000 else []
         out["events"] = latest
+        out["service"] = name in managed_campaigns(svc.store)  # resumable through the service
         return out
 
     @app.post("/campaigns/{name}/cancel")

@@ -80,9 +80,14 @@ def stations(svc: Service, visible: list[str]) -> dict[str, Any]:
     """The agents the cluster runs, merged with the stations visible campaigns wait for."""
     from workers.stations import stations_overview
 
+    from orchestrator.cluster import nodes
+
     error = None
     try:
         agents = stations_overview()
+        where = {n["node"]: n["address"].rpartition(":")[0] for n in nodes()}
+        for agent in agents:  # the node's address reads better than Ray's node id
+            agent["node"] = where.get(agent.get("node_id", ""), agent.get("node_id"))
     except Exception as e:  # Ray unreachable for a moment: say so, still list the waits
         agents, error = [], f"cannot list the station agents: {type(e).__name__}: {e}"
     waits = station_trials(svc, visible)

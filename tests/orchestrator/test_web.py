@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator
+from typing import Any
 
 import pytest
 
@@ -15,7 +16,7 @@ from orchestrator.web import training as training_view
 from orchestrator.web.pages import static_files
 from tests.conftest import TEST_STATION
 from tests.orchestrator.service_server import wait_for
-from tests.orchestrator.web_harness import Lab, lab, logged_spec
+from tests.orchestrator.web_harness import Lab, lab, logged_spec, station_at_work
 
 pytestmark = pytest.mark.slow
 
@@ -161,33 +162,18 @@ def test_training_lists_the_jobs_with_their_curves(server: Lab, monkeypatch: pyt
 
 
 def test_stations_show_driver_readiness_operator_and_the_trials_waiting(server: Lab) -> None:
-    from orchestrator.store import Store
-    from tests.orchestrator.test_stations_campaign import Emulated
-    from tests.workers.stations.harness import ConsoleThread
+    with station_at_work(server, "web-arm") as first:
 
-    spec = logged_spec("web-arm", trials=2).replace("backend: test-logged", f"backend: station:{TEST_STATION}")
-    with server.held():
-        server.submit("alice", spec)
-        with Store(server.home / "graspcamp.sqlite") as store:
-            first = store.trial_rows("web-arm")[0]["key"]
-            store.mark_running([first])  # as the scheduler does when it sends the trial to the station
-        station = Emulated()
-        console = ConsoleThread(TEST_STATION, [])
-        try:
-            def row(who: str) -> dict | None:
-                rows = [s for s in server.get(who, "/stations")["stations"] if s["station"] == TEST_STATION]
-                return rows[0] if rows and rows[0].get("ready") else None
+        def row(who: str) -> dict[str, Any] | None:
+            rows = [s for s in server.get(who, "/stations")["stations"] if s["station"] == TEST_STATION]
+            return rows[0] if rows and rows[0].get("ready") else None
 
-            alices = wait_for(lambda: row("alice"), 30, "the station to be ready")
-            assert alices["driver"] == "tcp-v1" and alices["operator"] == "ana"
-            assert alices["running"] == [
-                {"campaign": "web-arm", "key": first, "object": "navel_orange", "started_at": None}
-            ]
-            assert alices["pending"] == 7
-            bobs = wait_for(lambda: row("bob"), 30, "the station as bob sees it")
-            assert bobs["running"] == [] and bobs["pending"] == 0  # the station, not alice's trials
-        finally:
-            console.stop()
-            station.close()
-            with server.client("alice") as c:
-                c.post("/campaigns/web-arm/cancel")
+        alices = wait_for(lambda: row("alice"), 30, "the station to be ready")
+        assert alices["driver"] == "tcp-v1" and alices["operator"] == "ana"
+        assert alices["node"] == "127.0.0.1" or alices["node"].count(".") == 3  # an address, not an id
+        assert alices["running"] == [
+            {"campaign": "web-arm", "key": first, "object": "navel_orange", "started_at": None}
+        ]
+        assert alices["pending"] == 7
+        bobs = wait_for(lambda: row("bob"), 30, "the station as bob sees it")
+        assert bobs["running"] == [] and bobs["pending"] == 0  # the station, not alice's trials

@@ -15,9 +15,10 @@ from pathlib import Path
 import pytest
 
 from orchestrator.store import Store
+from tests.conftest import TEST_STATION
 from tests.orchestrator.browser import Browser, chromium_path
 from tests.orchestrator.service_server import wait_for
-from tests.orchestrator.web_harness import Lab, lab, logged_spec
+from tests.orchestrator.web_harness import Lab, lab, logged_spec, station_at_work
 
 CHROMIUM = chromium_path()
 pytestmark = [
@@ -162,10 +163,20 @@ def test_cancel_a_campaign_and_other_users_see_none_of_it(server: Lab, browser: 
             assert c.post("/campaigns/web-bobs/cancel").status_code == 200
 
 
-def test_stations_page(server: Lab, browser: Browser, shots: Path) -> None:
-    sign_in(browser, server, server.tokens["root"])
-    browser.wait("!!document.getElementById('campaigns')", "the campaign list")
-    browser.evaluate("location.hash = '#/stations'; true")
-    browser.wait("!!(document.getElementById('stations') || document.querySelector('main .empty:not(:empty)'))"
-                 " && !document.body.innerText.includes('loading')", "the stations")  # fmt: skip
-    browser.screenshot(shots / "stations.png")
+def test_stations_page_shows_the_station_its_operator_and_the_trial_waiting(
+    server: Lab, browser: Browser, shots: Path
+) -> None:
+    with station_at_work(server, "web-arm") as first:
+        sign_in(browser, server, server.tokens["alice"])
+        browser.wait("!!document.getElementById('campaigns')", "the campaign list")
+        browser.evaluate("location.hash = '#/stations'; true")
+        row = f'#stations tr[data-station="{TEST_STATION}"]'
+        browser.wait(f"document.querySelector('{row}')?.innerText.includes('ready')"
+                     f" && !document.querySelector('{row}').innerText.includes('not ready')", "the station ready")  # fmt: skip
+        cells = browser.evaluate(f"[...document.querySelector('{row}').cells].map(c => c.innerText)")
+        assert cells[1].startswith("tcp-v1 (port=") and cells[5] == "ana"
+        assert cells[6].startswith(first[:12]) and "web-arm" in cells[6] and cells[7] == "7"
+        browser.screenshot(shots / "stations.png")
+        browser.click(f"{row} a")
+        browser.wait("!!document.getElementById('trial-facts')", "the waiting trial's page")
+        assert first in browser.text("h1")

@@ -88,3 +88,33 @@ def logged_spec(name: str, *, trials: int = 4, sleep_s: float = 0.0) -> str:
         f"blocks:\n  - name: main\n    policies: [calm, other]\n    trials: {trials}\n"
         "analysis:\n  comparisons:\n    - {a: calm, b: other, test: mcnemar, pair_by: cell}\n"
     )
+
+
+@contextmanager
+def station_at_work(server: Lab, campaign: str) -> Iterator[str]:
+    """Station ``test-arm`` up (emulator, agent, operator "ana" attached) with a held campaign
+    of alice's whose first trial the scheduler has sent there; yields that trial's key.
+
+    The campaign is cancelled and the station stopped when the block ends.
+    """
+    from tests.conftest import TEST_STATION
+    from tests.orchestrator.test_stations_campaign import Emulated
+    from tests.workers.stations.harness import ConsoleThread
+
+    spec = logged_spec(campaign, trials=2).replace("backend: test-logged", f"backend: station:{TEST_STATION}")
+    with server.held():
+        server.submit("alice", spec)
+        with Store(server.home / "graspcamp.sqlite") as store:
+            first = str(store.trial_rows(campaign)[0]["key"])
+            store.mark_running([first])  # as the scheduler does when it sends the trial there
+        station = Emulated()
+        try:
+            console = ConsoleThread(TEST_STATION, [])
+            try:
+                yield first
+            finally:
+                console.stop()
+        finally:
+            station.close()
+            with server.client("alice") as c:
+                c.post(f"/campaigns/{campaign}/cancel")

@@ -123,7 +123,7 @@ export async function renderCampaign(root, { name }, ctx) {
       h("p", { class: "meta" }, `owner ${snap.owner || "–"} · priority ${snap.priority} · submitted ${when(snap.created_at)}`
         + (snap.started_at ? ` · started ${when(snap.started_at)}` : "") + (snap.finished_at ? ` · finished ${when(snap.finished_at)}` : "")),
       why(snap, queue) ? h("p", { class: "why", id: "why" }, why(snap, queue)) : null,
-      h("p", { class: "actions" }, actions({ ...snap, service: snap.service ?? true }, refresh),
+      h("p", { class: "actions" }, actions(snap, refresh, ctx.error),
         trialsLink(name, {}, "Trials →"), h("span", { class: "downloads" }, "Download: ", downloads)));
   }
 

@@ -28,12 +28,16 @@ export function why(c, queue) {
   return "";
 }
 
-export function actions(c, refresh) {
+// Cancel and resume buttons for what the token may manage (it sees only those); a refusal
+// (a campaign that ended meanwhile) is shown through onError.
+export function actions(c, refresh, onError) {
   const out = [];
   if (!["done", "imported", "cancelled"].includes(c.state)) {
     out.push(confirmButton("Cancel", "Really cancel?", async () => {
-      await api(`/campaigns/${encodeURIComponent(c.campaign)}/cancel`, { method: "POST" });
-      await refresh();
+      try {
+        await api(`/campaigns/${encodeURIComponent(c.campaign)}/cancel`, { method: "POST" });
+        await refresh();
+      } catch (e) { onError(e); }
     }, { class: "danger", "data-action": "cancel", "data-campaign": c.campaign }));
   }
   if (c.service && ["stopped", "cancelled"].includes(c.state)) {
@@ -43,7 +47,7 @@ export function actions(c, refresh) {
       try {
         await api(`/campaigns/${encodeURIComponent(c.campaign)}/resume`, { method: "POST" });
         await refresh();
-      } finally { resume.disabled = false; }
+      } catch (e) { onError(e); } finally { resume.disabled = false; }
     });
     out.push(resume);
   }
@@ -77,11 +81,11 @@ export async function renderCampaigns(root, _params, ctx) {
         attrs: { "data-campaign": c.campaign, "data-state": snap.state },
         cells: [
           c.state === "queued" && c.position ? `#${c.position}` : "",
-          h("a", { href: `#/campaigns/${encodeURIComponent(c.campaign)}` }, c.campaign),
+          h("a", { href: `#/campaigns/${encodeURIComponent(c.campaign)}`, class: "name" }, c.campaign),
           badge(snap.state), c.owner || "–", String(c.priority),
           h("div", { class: "progress" }, progressBar(snap), h("span", { class: "count" }, `${snap.done} / ${snap.total}`)),
           rate, eta, snap.errored ? h("span", { class: "errors" }, String(snap.errored)) : "0",
-          h("span", { class: "why" }, why(snap, queue)), h("span", { class: "actions" }, actions(c, load)),
+          h("span", { class: "why" }, why(snap, queue)), h("span", { class: "actions" }, actions(c, load, ctx.error)),
         ],
       };
     });

@@ -19,11 +19,11 @@ export async function renderStations(root, _params, ctx) {
         const options = Object.entries(s.options || {}).map(([k, v]) => `${k}=${v}`).join(" ");
         const running = (s.running || []).map((t) => h("div", {},
           h("a", { href: `#/campaigns/${encodeURIComponent(t.campaign)}/trials/${encodeURIComponent(t.key)}`, class: "mono" }, t.key.slice(0, 12)),
-          ` ${t.object} · ${t.campaign} · since ${when(t.started_at)}`));
+          ` ${t.object} · ${t.campaign}${t.started_at ? ` · since ${when(t.started_at)}` : ""}`));
         return {
           attrs: { "data-station": s.station },
           cells: [
-            h("strong", {}, s.station), s.driver ? `${s.driver}${options ? ` (${options})` : ""}` : "–", s.node || s.host || "–",
+            h("strong", {}, s.station), s.driver ? `${s.driver}${options ? ` (${options})` : ""}` : "–", s.node || "–",
             h("span", { class: s.ready ? "badge state-done" : "badge state-stopped" }, s.ready ? "ready" : "not ready"),
             s.ready ? "" : (s.error || s.reason || ""), s.operator || "none attached",
             running.length ? running : "–", String(s.pending || 0),
