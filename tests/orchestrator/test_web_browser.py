@@ -79,7 +79,7 @@ def test_a_wrong_token_sees_nothing(server: Lab, browser: Browser, shots: Path) 
 
 def test_log_in_and_watch_a_running_campaign_update_to_done(server: Lab, browser: Browser, shots: Path) -> None:
     with server.held():
-        server.submit("alice", logged_spec("web-live", trials=6, sleep_s=0.15))
+        server.submit("alice", logged_spec("web-live", trials=6, sleep_s=0.2))
         sign_in(browser, server, server.tokens["alice"])
         browser.wait("document.querySelector('#campaigns tr[data-campaign=\"web-live\"]')", "the campaign list")
         assert browser.evaluate("sessionStorage.getItem('graspcamp.token')") == server.tokens["alice"]

@@ -190,7 +190,11 @@ export async function renderCampaign(root, { name }, ctx) {
       loadEvents().catch(() => {});
       if (ended) loadPlots(); else throttledPlots();
     }
-    const jobsMoving = Object.keys(snap.training || {}).some((state) => state !== "done");
+    // {state: count} today; a list of jobs with a state each once RL training reports them.
+    const training = snap.training || {};
+    const jobsMoving = Array.isArray(training)
+      ? training.some((job) => job.state !== "done")
+      : Object.keys(training).some((state) => state !== "done");
     if (jobsMoving || ended) loadTraining();
   }
 
