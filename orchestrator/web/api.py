@@ -78,9 +78,8 @@ def station_trials(svc: Service, visible: list[str]) -> dict[str, dict[str, Any]
 
 def stations(svc: Service, visible: list[str]) -> dict[str, Any]:
     """The agents the cluster runs, merged with the stations visible campaigns wait for."""
-    from workers.stations import stations_overview
-
     from orchestrator.cluster import nodes
+    from workers.stations import stations_overview
 
     error = None
     try:
