@@ -44,10 +44,10 @@ def store(graspcamp_home: Path) -> Iterator[Any]:
 class Emulated:
     """An emulator process plus the station agent that points at it."""
 
-    def __init__(self, faults: tuple[str, ...] = ()) -> None:
+    def __init__(self, faults: tuple[str, ...] = (), pace: float = 0.0) -> None:
         from workers.stations import start_station_agent
 
-        self.emulator = EmulatorProcess(TEST_STATION, faults, lease_ttl_s=2.0)
+        self.emulator = EmulatorProcess(TEST_STATION, faults, lease_ttl_s=2.0, pace=pace)
         start_station_agent(
             TEST_STATION, "tcp-v1",
             {"port": self.emulator.port, "reply_timeout_s": 2.0, "lease_wait_s": 20.0},
@@ -66,8 +66,8 @@ def emulate(ray_local: None) -> Iterator[Any]:
     """``emulate(*faults)`` starts the station; it is stopped after the test."""
     started: list[Emulated] = []
 
-    def start(*faults: str) -> Emulated:
-        started.append(Emulated(faults))
+    def start(*faults: str, pace: float = 0.0) -> Emulated:
+        started.append(Emulated(faults, pace))
         return started[-1]
 
     yield start
@@ -177,8 +177,8 @@ def test_heartbeat_loss_requeues_and_completes_exactly_once(store: Any, emulate:
 def test_emergency_stop_aborts_the_run_safely_and_requeues_it(store: Any, emulate: Any) -> None:
     from tests.workers.stations.harness import ScriptedIO
 
-    emulated = emulate()
-    spec = station_spec("estop", 0)
+    emulated = emulate(pace=1.0)
+    spec = station_spec("estop", 0, sim={"duration_s": 3.0})
     _create(store, "estop", [spec])
     # Confirm, press the emergency stop at once; the trial comes back: confirm and score it.
     io = ScriptedIO(["y", "y", "3", "4", ""], keys=["s"])
@@ -245,3 +245,91 @@ def test_station_ready_says_why(ray_local: None) -> None:
     console.stop()
     console.join()
     wait_ready(False, "no worker serves")
+
+
+class PtyOperator:
+    """``graspcamp station attach`` on a real pseudo-terminal, answered by a script of
+    ``(text to wait for, line to type)`` pairs in a thread; keeps all it printed."""
+
+    def __init__(self, args: list[str], script: list[tuple[str, str]]) -> None:
+        import os
+        import pty
+        import subprocess
+        import sys
+
+        master, slave = pty.openpty()
+        root = Path(__file__).resolve().parents[2]
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "orchestrator.cli", *args], stdin=slave, stdout=slave, stderr=slave,
+            cwd=root, env={**os.environ, "PYTHONPATH": str(root), "COLUMNS": "200"}, close_fds=True,
+        )  # fmt: skip
+        os.close(slave)
+        self.master = master
+        self.output = ""
+        self.error: str | None = None
+        self._thread = threading.Thread(target=self._drive, args=(script,), daemon=True)
+        self._thread.start()
+
+    def _read(self, timeout_s: float) -> None:
+        import os
+        import select
+
+        ready, _, _ = select.select([self.master], [], [], timeout_s)
+        if ready:
+            try:
+                self.output += os.read(self.master, 65536).decode(errors="replace")
+            except OSError:  # the console exited: the pty is closed
+                pass
+
+    def _drive(self, script: list[tuple[str, str]]) -> None:
+        import os
+
+        seen = 0
+        for wait_for, line in script:
+            deadline = time.monotonic() + 60
+            while wait_for not in self.output[seen:]:
+                if time.monotonic() > deadline or self.proc.poll() is not None:
+                    self.error = f"never saw {wait_for!r}"
+                    return
+                self._read(0.1)
+            seen = self.output.index(wait_for, seen) + len(wait_for)
+            os.write(self.master, (line + "\n").encode())
+
+    def finish(self, timeout_s: float = 60) -> str:
+        self._thread.join(timeout_s)
+        deadline = time.monotonic() + timeout_s
+        while self.proc.poll() is None and time.monotonic() < deadline:
+            self._read(0.1)
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self._read(0.1)
+        import os
+
+        os.close(self.master)
+        assert self.error is None, f"{self.error}; the console printed:\n{self.output}"
+        return self.output
+
+
+def test_the_operator_console_on_a_terminal_end_to_end(store: Any, emulate: Any) -> None:
+    """The real `graspcamp station attach` on a pseudo-terminal: blinded prompt, an
+    emergency stop typed while the robot runs, the retried trial confirmed and scored."""
+    import ray
+
+    emulate(pace=1.0)  # real time: the robot still moves when the operator hits the stop
+    spec = station_spec("pty", 0, sim={"duration_s": 3.0})
+    _create(store, "pty", [spec])
+    address = ray.get_runtime_context().gcs_address
+    operator = PtyOperator(
+        ["station", "attach", TEST_STATION, "--operator", "ana", "--ray-address", address, "--trials", "1"],
+        [("Reset done", "y"), ("emergency stop)", "s"), ("Reset done", "y"),
+         ("Prehensile move score:", "3.5"), ("score:", "4"), ("Note", "fine")],
+    )  # fmt: skip
+    summary = run_bounded(store, "pty", limit_s=120)
+    out = operator.finish()
+    assert summary.state == "done", out
+    assert "Policy: (blinded)" in out and "hold" not in out.split("Policy:")[1].split("\n")[0]
+    assert "EMERGENCY STOP sent" in out and "was withdrawn while it ran" in out
+    assert "Scores sent" in out and operator.proc.returncode == 0, out
+    row = store.trial(spec.key)
+    assert (row["prehensile_score"], row["quality_score"], row["attempts"]) == (3.5, 4.0, 1)
+    assert row["extras"]["operator"] == "ana" and row["extras"]["operator_note"] == "fine"
