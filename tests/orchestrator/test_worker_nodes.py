@@ -100,3 +100,58 @@ def test_the_station_agent_runs_on_the_station_machine(tmp_path: Path) -> None:
                 _ctrl_c(worker)
             os.killpg(emulator.pid, signal.SIGTERM)
             emulator.wait(30)
+
+
+def _free_port_in(low: int, high: int) -> int:
+    import random
+    import socket
+
+    for port in random.Random(os.getpid()).sample(range(low, high), 200):
+        with socket.socket() as s:
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                continue
+            return port
+    raise AssertionError("no free port")
+
+
+def test_the_readmes_head_serves_on_a_port_in_rays_worker_range(tmp_path: Path) -> None:
+    """`graspcamp serve --ray-head-port P --node-ip 127.0.0.1` with P in 10002-19999, as
+    the README's lab section runs it, and a worker that joins it."""
+    from tests.orchestrator.service_server import free_port
+
+    ray_port, http_port = _free_port_in(10002, 19999), free_port()
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "GRASPCAMP_HOME": str(tmp_path / "home")}
+    serve = subprocess.Popen(
+        [sys.executable, "-m", "orchestrator.cli", "serve", "--port", str(http_port),
+         "--ray-head-port", str(ray_port), "--ray-head-cpus", "0", "--node-ip", "127.0.0.1"],
+        cwd=ROOT, env=env, text=True, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+        start_new_session=True,
+    )  # fmt: skip
+    head = f"127.0.0.1:{ray_port}"
+    worker = None
+    try:
+        wait_for(lambda: serve.poll() is None and _answers(http_port), what="graspcamp serve")
+        worker = _graspcamp("worker", "start", "--head", head, "--node-ip", "127.0.0.1", "--cpus", "1",
+                            "--block")  # fmt: skip
+        wait_for(lambda: len(live_nodes(head)) == 2, what="the worker node to join")
+    finally:
+        if worker is not None:
+            _ctrl_c(worker)
+        os.killpg(serve.pid, signal.SIGTERM)
+        _, err = serve.communicate(timeout=60)
+    assert "is trying to use a port number" not in err, err[-2000:]
+
+
+def _answers(port: int) -> bool:
+    import urllib.error
+    import urllib.request
+
+    try:
+        urllib.request.urlopen(f"http://127.0.0.1:{port}/health", timeout=2)
+    except urllib.error.HTTPError:
+        return True  # it answered (401/404 is an answer)
+    except OSError:
+        return False
+    return True
