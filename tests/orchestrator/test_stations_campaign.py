@@ -6,6 +6,7 @@ emulator is a separate process with the MuJoCo sim behind it, flat out.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from collections.abc import Iterator
@@ -276,10 +277,8 @@ class PtyOperator:
 
         ready, _, _ = select.select([self.master], [], [], timeout_s)
         if ready:
-            try:
+            with contextlib.suppress(OSError):  # OSError: the console exited, the pty is closed
                 self.output += os.read(self.master, 65536).decode(errors="replace")
-            except OSError:  # the console exited: the pty is closed
-                pass
 
     def _drive(self, script: list[tuple[str, str]]) -> None:
         import os
