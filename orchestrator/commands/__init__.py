@@ -36,3 +36,24 @@ GROUPS: dict[str, typer.Typer] = {
 
 for _name, _group in GROUPS.items():
     root.add_typer(_group, name=_name)
+
+
+def _print_version(value: bool) -> None:
+    if value:
+        from workers.provenance import software
+
+        info = software()
+        dirty = " (dirty)" if info["dirty"] else ""
+        typer.echo(f"graspcamp {info['graspcamp']} (commit {info['commit']}{dirty}; "
+                   f"mujoco {info['mujoco']}, ray {info['ray']}, python {info['python']})")  # fmt: skip
+        raise typer.Exit()
+
+
+@root.callback()
+def _options(
+    version: bool = typer.Option(
+        False, "--version", callback=_print_version, is_eager=True,
+        help="Print graspcamp's version, commit and engine versions, then exit.",
+    ),
+) -> None:
+    """Run robot-grasping trial campaigns: YAML spec -> trials on Ray -> MCAP logs -> reports."""
