@@ -43,10 +43,17 @@ class TerminalIO:
                 _out.print("", markup=False)
                 return INTERRUPTED
 
-    def poll(self, timeout_s: float) -> str | None:
-        return self._line(timeout_s)
+    def estop_pressed(self, timeout_s: float) -> bool:
+        from workers.stations.console import ESTOP
 
-    def _line(self, timeout_s: float) -> str | None:
+        self._fill(timeout_s)
+        line, newline, rest = self._buffer.partition(b"\n")
+        if newline and line.decode(errors="replace").strip().lower() in ESTOP:
+            self._buffer = rest
+            return True
+        return False  # anything else typed ahead is the answer to the next prompt
+
+    def _fill(self, timeout_s: float) -> None:
         import os
         import select
         import sys
@@ -58,6 +65,9 @@ class TerminalIO:
                 chunk = os.read(fd, 4096)
                 self._buffer += chunk
                 self._eof = not chunk
+
+    def _line(self, timeout_s: float) -> str | None:
+        self._fill(timeout_s)
         if b"\n" in self._buffer:
             line, _, self._buffer = self._buffer.partition(b"\n")
             return line.decode(errors="replace").rstrip("\r")

@@ -45,15 +45,16 @@ class OperatorIO(Protocol):
     """The console's terminal.
 
     ``ask`` returns a line, None at end of input, or ``INTERRUPTED`` once ``cancelled()``
-    (polled while waiting) is true. ``poll`` returns a line typed within ``timeout_s``
-    without a prompt (the emergency stop while a trial runs), else None.
+    (polled while waiting) is true. ``estop_pressed`` waits up to ``timeout_s`` for the
+    emergency stop (``s`` + Enter, while a trial runs) and takes only that: any other
+    line typed ahead stays for the next ``ask``.
     """
 
     def show(self, text: str) -> None: ...
 
     def ask(self, prompt: str, cancelled: Callable[[], bool] = ...) -> str | None: ...
 
-    def poll(self, timeout_s: float) -> str | None: ...
+    def estop_pressed(self, timeout_s: float) -> bool: ...
 
 
 @dataclass
@@ -79,11 +80,12 @@ class ScriptedIO:
             self._it = iter(self.lines)
         return next(self._it, None)
 
-    def poll(self, timeout_s: float) -> str | None:
-        if self.keys:
-            return self.keys.pop(0)
+    def estop_pressed(self, timeout_s: float) -> bool:
+        if self.keys and self.keys[0].strip().lower() in ESTOP:
+            self.keys.pop(0)
+            return True
         time.sleep(min(timeout_s, 0.05))
-        return None
+        return False
 
     @property
     def transcript(self) -> str:
@@ -247,8 +249,7 @@ class OperatorConsole:
 
         if self._running is None:
             return
-        key = self.io.poll(0.3)
-        if key is not None and key.strip().lower() in ESTOP:
+        if self.io.estop_pressed(0.3):
             ray.get(self._actor.emergency_stop.remote(self._running))
             self.io.show(f"  EMERGENCY STOP sent for trial {self._running[:12]}: the robot stops; "
                          "the trial goes back to the queue and is not counted.")  # fmt: skip
