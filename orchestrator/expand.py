@@ -7,9 +7,14 @@ Public API:
   on), ``.cells`` (``list[Cell]``), ``.blocks`` (block -> trial count),
   ``.total``, ``.spec_hash`` and ``.summary()`` (the ``expand --format json``
   document).
+- ``iter_trials(spec)``: the same trials one at a time (constant memory), and
+  ``count(spec) -> Counts``: trials, cells, blocks and training jobs by
+  arithmetic, building no trial (``graspcamp validate``).
 - ``Plan(spec)``: how a spec resolves (training kind of each policy, training
   objects, (trained_on, object) pairs of a block, condition combinations); used
-  by the expansion and by the spec's cross-reference checks.
+  by the expansion and by the spec's cross-reference checks. Condition
+  combinations are generated lazily and counted arithmetically
+  (``orchestrator.conditions``), so no check ever materialises them.
 
 Order. Blocks as listed; in a block, policies as listed, then (trained_on,
 object) pairs (test objects as listed; for ``transfer``, each training object
@@ -55,21 +60,23 @@ is the trial's fit key.
 from __future__ import annotations
 
 import hashlib
-import itertools
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from orchestrator.conditions import combinations, count_combinations
 from workers.policies import POLICIES
 from workers.policies.training import TRAINING_CODE_VERSION
 from workers.trial import TrainingJob, TrialSpec, condition_label
 
 if TYPE_CHECKING:
-    from orchestrator.spec import Block, CampaignSpec, Conditions
+    from orchestrator.spec import Block, CampaignSpec
 
 KEY_HEX = 32
+# What a cell's trials need besides the cell: policy params, overrides, randomization, sim.
+_CellContext = tuple[Mapping[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]
 
 
 def _digest(data: Any) -> bytes:
@@ -88,15 +95,6 @@ def _seeds(entropy: int, digest: bytes, n: int) -> list[int]:
     )
     seeds: list[int] = (state >> np.uint64(1)).tolist()
     return seeds
-
-
-def value_key(value: Any) -> tuple[str, Any]:
-    """Equality of condition values as the user means it: 1 == 1.0, but True != 1."""
-    if isinstance(value, bool):
-        return ("b", value)
-    if isinstance(value, int | float):
-        return ("n", float(value))
-    return ("s", value)
 
 
 @dataclass(frozen=True, slots=True)
@@ -184,35 +182,17 @@ class Plan:
         return [(mapping.get(o, o), o) for o in objects]
 
     @staticmethod
-    def conditions(block: Block) -> list[dict[str, Any]]:
-        """Condition combinations of ``block`` (``[{}]`` without conditions)."""
+    def conditions(block: Block) -> Iterator[dict[str, Any]]:
+        """Condition combinations of ``block``, lazily (``{}`` alone without conditions)."""
         return combinations(block.conditions)
 
+    def block_trials(self, block: Block, policy: str) -> int:
+        """Trials of ``policy`` in ``block``, counted without building a combination."""
+        return len(self.pairs(block, policy)) * count_combinations(block.conditions) * block.trials
+
     def cell_count(self) -> int:
-        return sum(
-            len(self.pairs(b, p)) * len(self.conditions(b)) * b.trials
-            for b in self.spec.blocks
-            for p in b.policies
-        )
-
-
-def combinations(cond: Conditions | None) -> list[dict[str, Any]]:
-    """Condition combinations, axes in sorted order (``[{}]`` without conditions)."""
-    if cond is None:
-        return [{}]
-    axes = sorted(cond.cartesian)
-    zipped = sorted(cond.zip)
-    zip_rows = list(zip(*(cond.zip[a] for a in zipped), strict=True)) if zipped else [()]
-    excluded = [{a: value_key(v) for a, v in ex.items()} for ex in cond.exclude]
-    out = []
-    values: tuple[Any, ...]
-    for values in itertools.product(*(cond.cartesian[a] for a in axes), zip_rows):
-        combo = dict(zip(axes, values[:-1], strict=True))
-        combo.update(zip(zipped, cast(tuple[Any, ...], values[-1]), strict=True))
-        if any(all(value_key(combo.get(a)) == v for a, v in ex.items()) for ex in excluded):
-            continue
-        out.append(dict(sorted(combo.items())))
-    return out
+        """Trials of the whole campaign (a product per block, nothing materialised)."""
+        return sum(self.block_trials(b, p) for b in self.spec.blocks for p in b.policies)
 
 
 @dataclass(slots=True)
@@ -265,6 +245,35 @@ def expand(spec: CampaignSpec) -> Expansion:
     return _Expander(spec, spec_hash(spec)).run()
 
 
+def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
+    """The trials of ``expand(spec)``, same order and keys, one at a time (constant memory)."""
+    from orchestrator.spec import spec_hash
+
+    expander = _Expander(spec, spec_hash(spec))
+    for cell, context in expander.cells():
+        yield from expander._trials(cell, *context)
+
+
+@dataclass(frozen=True, slots=True)
+class Counts:
+    """The sizes of ``expand(spec)`` without building a trial or a cell (``graspcamp validate``)."""
+
+    campaign: str
+    spec_hash: str
+    total: int
+    cells: int
+    blocks: dict[str, int]
+    jobs: tuple[TrainingJob, ...]
+    """The training jobs, built (they are few), in the order ``expand`` lists them."""
+
+
+def count(spec: CampaignSpec) -> Counts:
+    """Trials, cells, per-block trials and training jobs of ``spec``, by arithmetic."""
+    from orchestrator.spec import spec_hash
+
+    return _Expander(spec, spec_hash(spec)).count()
+
+
 class _Expander:
     def __init__(self, spec: CampaignSpec, hash_: str) -> None:
         self.spec = spec
@@ -284,13 +293,22 @@ class _Expander:
         }
 
     def run(self) -> Expansion:
-        spec = self.spec
         trials: list[TrialSpec] = []
         cells: list[Cell] = []
-        blocks: dict[str, int] = {}
+        blocks = dict.fromkeys((b.name for b in self.spec.blocks), 0)
+        for cell, context in self.cells():
+            cells.append(cell)
+            trials.extend(self._trials(cell, *context))
+            blocks[cell.block] += cell.trials
+        return Expansion(self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks)
+
+    def cells(self) -> Iterator[tuple[Cell, _CellContext]]:
+        """Every cell in campaign order with (params, overrides, randomization, sim), lazily."""
+        spec = self.spec
         for block in spec.blocks:
             backend = block.backend or spec.backend
-            start = len(trials)
+            # One block's combinations, resolved once for all its cells; the spec checks
+            # bound their number (spec_checks.MAX_COMBINATIONS) before anything gets here.
             conditions = [
                 (c, self._randomization(block, c), self._sim(c))
                 for c in self.plan.conditions(block)
@@ -312,10 +330,22 @@ class _Expander:
                             backend,
                             training_key,
                         )
-                        cells.append(cell)
-                        self._trials(cell, entry.params, overrides, randomization, sim, trials)
-            blocks[block.name] = len(trials) - start
-        return Expansion(spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks)
+                        yield cell, (entry.params, overrides, randomization, sim)
+
+    def count(self) -> Counts:
+        """What ``run`` would build, counted: only the training jobs are made."""
+        blocks = dict.fromkeys((b.name for b in self.spec.blocks), 0)
+        cells = 0
+        for block in self.spec.blocks:
+            n = count_combinations(block.conditions)
+            for policy in block.policies:
+                pairs = self.plan.pairs(block, policy)
+                for trained_on, _ in pairs:
+                    self._fit(policy, trained_on)
+                cells += len(pairs) * n
+                blocks[block.name] += len(pairs) * n * block.trials
+        total = sum(blocks.values())
+        return Counts(self.spec.name, self.hash, total, cells, blocks, tuple(self.jobs.values()))
 
     def _randomization(self, block: Block, condition: Mapping[str, Any]) -> dict[str, Any]:
         from orchestrator.spec import Randomization
@@ -341,8 +371,7 @@ class _Expander:
         overrides: dict[str, Any],
         randomization: dict[str, Any],
         sim: dict[str, Any],
-        out: list[TrialSpec],
-    ) -> None:
+    ) -> Iterator[TrialSpec]:
         # Only a station's operator sees (or is blinded to) the policy; sim keys ignore it.
         operator = (
             {"blinded": self.spec.operator.blinded}
@@ -383,7 +412,7 @@ class _Expander:
         for index, seed in enumerate(_seeds(self.spec.seed, scene, cell.trials)):
             h = base.copy()
             h.update(b"/%d/%d" % (index, seed))
-            out.append(
+            yield (
                 TrialSpec(
                     key=h.hexdigest()[:KEY_HEX],
                     campaign=campaign,

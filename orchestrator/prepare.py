@@ -97,15 +97,16 @@ def prepare_campaign(
         if existing.spec_hash == digest:
             return Prepared(spec.name, False, existing.total, len(store.jobs(spec.name)), digest)
         raise SpecChangedError(spec.name, spec_changes(existing.spec_yaml, existing.name, spec))
-    from orchestrator.expand import expand
+    from orchestrator.expand import count, iter_trials
 
-    expansion = expand(spec)
+    counts = count(spec)
+    # The trials stream into the store one at a time: a large campaign is never a list here.
     store.create_campaign(
-        spec.name, spec_hash=digest, spec_yaml=text, trials=expansion.trials, jobs=expansion.jobs,
+        spec.name, spec_hash=digest, spec_yaml=text, trials=iter_trials(spec), jobs=counts.jobs,
         spec_path=str(Path(spec_path).resolve()) if spec_path is not None else source,
         owner=owner, priority=priority, retries=spec.retries,
     )  # fmt: skip
-    return Prepared(spec.name, True, len(expansion.trials), len(expansion.jobs), digest)
+    return Prepared(spec.name, True, counts.total, len(counts.jobs), digest)
 
 
 def rename(spec: CampaignSpec, name: str) -> CampaignSpec:

@@ -18,7 +18,14 @@ from typing import TYPE_CHECKING, Any
 
 from pydantic import ValidationError
 
-from orchestrator.expand import Plan, combinations, value_key
+from orchestrator.conditions import (
+    TooComplexToCount,
+    combinations,
+    contains,
+    count_combinations,
+    value_key,
+)
+from orchestrator.expand import Plan
 from orchestrator.spec_errors import SpecError, SpecIssue, did_you_mean, issue
 from workers.errors import UnknownIdError, WorkerError
 from workers.policies import POLICIES
@@ -29,6 +36,8 @@ if TYPE_CHECKING:
     from orchestrator.spec import Block, CampaignSpec, Conditions
 
 MAX_TRIALS = 5_000_000
+MAX_COMBINATIONS = 1_000_000
+"""Condition combinations of one block; counted by arithmetic, so refusing costs nothing."""
 TRAINING_KINDS = (None, "per_object", "pooled")
 
 
@@ -330,9 +339,30 @@ def _conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[SpecIssue
                         did_you_mean(str(value), [str(v) for v in axes[axis]]),
                     )
                 )
-    if not out and not combinations(cond):
+    if out:
+        return out
+    try:
+        n = count_combinations(cond)
+    except TooComplexToCount:
+        return [
+            issue(
+                (*base, "exclude"),
+                f"{len(cond.exclude)} exclude entries overlap in too many ways to count",
+                "exclude fewer, broader combinations (or split the block)",
+            )
+        ]
+    if not n:
         out.append(
             issue((*base, "exclude"), "excludes every combination", "remove an exclude entry")
+        )
+    elif n > MAX_COMBINATIONS:
+        sizes = " x ".join(str(len(v)) for _, v in sorted(cond.cartesian.items()))
+        out.append(
+            issue(
+                base,
+                f"has {n} condition combinations ({sizes or 'zip'}; limit {MAX_COMBINATIONS})",
+                "fewer axes or values, or a zip group instead of a cartesian product",
+            )
         )
     return out
 
@@ -453,14 +483,15 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
                             f"add it to policies.{policy}.train.objects or map it with trained_on",
                         )
                     )
-    out += _comparison_overlap(spec, plan)
-    total = plan.cell_count()
-    if not out and total > MAX_TRIALS:
+    total = plan.cell_count()  # arithmetic: nothing is built to count it
+    if total > MAX_TRIALS:
         out.append(
             issue(
                 ("blocks",), f"expands to {total} trials (limit {MAX_TRIALS})", "split the campaign"
             )
         )
+        return out
+    out += _comparison_overlap(spec, plan)
     return out
 
 
@@ -476,18 +507,16 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
     out = []
     for k, comp in enumerate(spec.analysis.comparisons):
         chosen = [b for b in spec.blocks if comp.blocks is None or b.name in comp.blocks]
-        sides = {}
+        sides: dict[str, list[tuple[Block, set[str]]]] = {}
         missing = False
         for side in ("a", "b"):
             policy = getattr(comp, side)
-            cells = {
-                (o, tuple(sorted(c.items())) if comp.pair_by == "cell" else ())
-                for b in chosen
-                if policy in b.policies
-                for _, o in plan.pairs(b, policy)
-                for c in plan.conditions(b)
-            }
-            if not cells:
+            # Where each side is tested: (block, its test objects); conditions stay unbuilt.
+            tested = [
+                (b, {o for _, o in plan.pairs(b, policy)}) for b in chosen if policy in b.policies
+            ]
+            tested = [(b, objects) for b, objects in tested if objects]
+            if not tested:
                 where = "the chosen blocks" if comp.blocks else "any block"
                 out.append(
                     issue(
@@ -496,8 +525,8 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
                     )
                 )
                 missing = True
-            sides[side] = cells
-        if not missing and not sides["a"] & sides["b"]:
+            sides[side] = tested
+        if not missing and not _share_a_cell(sides["a"], sides["b"], comp.pair_by == "cell"):
             out.append(
                 issue(
                     ("analysis", "comparisons", k, "pair_by"),
@@ -508,4 +537,23 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
     return out
 
 
-__all__ = ["MAX_TRIALS", "check"]
+def _share_a_cell(
+    a: list[tuple[Block, set[str]]], b: list[tuple[Block, set[str]]], by_condition: bool
+) -> bool:
+    """Whether some test object (and, by cell, some condition) is tested on both sides.
+
+    Conditions are compared by streaming one block's combinations against the
+    other block's axes, so memory stays flat whatever the counts.
+    """
+    for block_a, objects_a in a:
+        for block_b, objects_b in b:
+            if not objects_a & objects_b:
+                continue
+            if not by_condition or block_a is block_b or block_a.conditions == block_b.conditions:
+                return True
+            if any(contains(block_b.conditions, c) for c in combinations(block_a.conditions)):
+                return True
+    return False
+
+
+__all__ = ["MAX_COMBINATIONS", "MAX_TRIALS", "check"]

@@ -163,7 +163,7 @@ class Store:
         *,
         spec_hash: str,
         spec_yaml: str,
-        trials: Sequence[TrialSpec],
+        trials: Iterable[TrialSpec],
         jobs: Sequence[TrainingJob] = (),
         spec_path: str | None = None,
         owner: str = "",

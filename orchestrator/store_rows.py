@@ -6,7 +6,7 @@ import json
 import math
 import sqlite3
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -53,25 +53,35 @@ def insert_campaign(
     conn: sqlite3.Connection,
     name: str,
     fields: tuple[Any, ...],
-    trials: Sequence[TrialSpec],
+    trials: Iterable[TrialSpec],
     jobs: Sequence[TrainingJob],
 ) -> None:
     """The INSERTs of ``Store.create_campaign``; ``fields`` = (spec_hash, spec_yaml,
-    spec_path, owner, priority, retries)."""
+    spec_path, owner, priority, retries). ``trials`` may be a generator: it is
+    consumed once, row by row, and the total written after it."""
     now = time.time()
     memo: dict[int, str] = {}
     conn.execute(
         "INSERT INTO campaigns (name, spec_hash, spec_yaml, spec_path, owner, priority,"
         " retries, state, total, created_at, updated_at)"
-        " VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', ?, ?, ?)",
-        (name, *fields, len(trials), now, now),
+        " VALUES (?, ?, ?, ?, ?, ?, ?, 'queued', 0, ?, ?)",
+        (name, *fields, now, now),
     )
+    total = 0
+
+    def rows() -> Iterator[tuple[Any, ...]]:
+        nonlocal total
+        for i, t in enumerate(trials):
+            total = i + 1
+            yield trial_row(name, i, t, memo)
+
     conn.executemany(
         "INSERT INTO trials (key, campaign, ord, block, policy, policy_type, trained_on,"
         " object, condition, seed, backend, training_key, spec_json)"
         " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)",
-        (trial_row(name, i, t, memo) for i, t in enumerate(trials)),
+        rows(),
     )
+    conn.execute("UPDATE campaigns SET total = ? WHERE name = ?", (total, name))
     conn.executemany(
         "INSERT OR IGNORE INTO jobs (key, kind, object, policy_type, job_json) VALUES (?, ?, ?, ?, ?)",
         (job_row(j) for j in jobs),

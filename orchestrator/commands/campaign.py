@@ -58,13 +58,15 @@ def _expand(path: Path) -> Expansion:
 @root.command()
 def validate(spec: SpecArgument) -> None:
     """Check a campaign spec; print its counts, or every problem with file:line:column."""
-    expansion = _expand(spec)
-    n_blocks = len(expansion.blocks)
+    from orchestrator.expand import count
+
+    counts = count(_load(spec))  # arithmetic: a million trials cost no memory here
+    n_blocks = len(counts.blocks)
     print(
-        f"{spec}: ok: campaign {expansion.campaign}: {expansion.total} trials in "
-        f"{len(expansion.cells)} cells, {n_blocks} block{'s' if n_blocks != 1 else ''} "
-        f"({', '.join(f'{b} {n}' for b, n in expansion.blocks.items())}), "
-        f"{len(expansion.jobs)} training jobs"
+        f"{spec}: ok: campaign {counts.campaign}: {counts.total} trials in "
+        f"{counts.cells} cells, {n_blocks} block{'s' if n_blocks != 1 else ''} "
+        f"({', '.join(f'{b} {n}' for b, n in counts.blocks.items())}), "
+        f"{len(counts.jobs)} training jobs"
     )
 
 
