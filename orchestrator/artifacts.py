@@ -77,7 +77,7 @@ class ArtifactStore:
 
     # -- paths -------------------------------------------------------------
     def _check_key(self, key: str) -> str:
-        if not isinstance(key, str) or not _KEY_RE.match(key):
+        if not isinstance(key, str) or not _KEY_RE.fullmatch(key):
             raise ArtifactError(
                 f"invalid artifact key {key!r}",
                 hint="keys are 1-200 characters of letters, digits, '_', '.', '-'",
@@ -147,7 +147,7 @@ class ArtifactStore:
         out = []
         for meta in self.root.glob("*.json"):
             key = meta.name[: -len(".json")]
-            if not _KEY_RE.match(key) or not self._data_path(key).is_file():
+            if not _KEY_RE.fullmatch(key) or not self._data_path(key).is_file():
                 continue
             try:
                 info = self.info(key)

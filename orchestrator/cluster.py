@@ -31,7 +31,7 @@ def worker_start_command(
     Raises:
         GraspcampError: a malformed head address or station name.
     """
-    if not _HEAD.match(head):
+    if not _HEAD.fullmatch(head):
         raise GraspcampError(
             f"--head {head!r} is not HOST:PORT", hint="e.g. --head 10.0.0.5:6379 (the head's GCS port)"
         )
@@ -41,7 +41,7 @@ def worker_start_command(
     if cpus is not None:
         cmd += ["--num-cpus", str(cpus)]
     if station is not None:
-        if not _STATION_NAME.match(station):
+        if not _STATION_NAME.fullmatch(station):
             raise GraspcampError(
                 f"--station {station!r} is not a valid station name",
                 hint="use letters, digits, '-', '_' or '.', starting and ending with a letter or digit",

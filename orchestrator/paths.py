@@ -5,6 +5,20 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+STORE_FILE = "graspcamp.sqlite"
+ARTIFACTS_DIR = "artifacts"
+
+
+def reserved_name(name: str) -> str | None:
+    """Why ``name`` cannot be a campaign's (its folder would be the state directory's own
+    store or artifact store), or None. Compared case-insensitively, for macOS and Windows."""
+    folded = name.casefold()
+    if folded.startswith(STORE_FILE):  # the database and its -wal, -shm, -journal files
+        return f"is reserved: {STORE_FILE}* is the store's own file in the state directory"
+    if folded == ARTIFACTS_DIR:
+        return f"is reserved: {ARTIFACTS_DIR}/ is the artifact store in the state directory"
+    return None
+
 
 def home() -> Path:
     """The state directory (not created here: callers that write create it)."""
@@ -13,7 +27,7 @@ def home() -> Path:
 
 def store_path() -> Path:
     """The SQLite store of campaigns, trials and artifacts."""
-    return home() / "graspcamp.sqlite"
+    return home() / STORE_FILE
 
 
 def campaign_dir(campaign: str) -> Path:
@@ -23,4 +37,4 @@ def campaign_dir(campaign: str) -> Path:
 
 def artifacts_dir() -> Path:
     """Training artifacts, content-addressed by key."""
-    return home() / "artifacts"
+    return home() / ARTIFACTS_DIR

@@ -111,12 +111,19 @@ def prepare_campaign(
 
 def rename(spec: CampaignSpec, name: str) -> CampaignSpec:
     """The same spec under another campaign name (so its trials get new keys)."""
+    from orchestrator.paths import reserved_name
     from orchestrator.spec import CAMPAIGN_NAME_PATTERN
 
-    if not re.match(CAMPAIGN_NAME_PATTERN, name):
+    # fullmatch: re.match with '$' would let a trailing newline through.
+    if not re.fullmatch(CAMPAIGN_NAME_PATTERN, name):
         raise GraspcampError(
             f"--as {name!r} is not a valid campaign name",
             hint="1-64 letters, digits, '.', '_' or '-', starting with a letter or digit",
+        )
+    why = reserved_name(name)
+    if why:
+        raise GraspcampError(
+            f"--as {name!r} is not a valid campaign name: it {why}", hint="choose another name"
         )
     return spec.model_copy(update={"name": name})
 

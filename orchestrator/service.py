@@ -17,7 +17,8 @@ Routes (every one but ``/health`` needs ``Authorization: Bearer <token>``):
     GET  /artifacts  |  /artifacts/{key}            training artifacts
 
 Users see, cancel and resume their own campaigns; admins every one. Another
-user's campaign answers 404, as a missing one does. Hostile input is refused
+user's campaign answers 404, as a missing one does (a submission under its name
+too: 404, where one's own name answers 409). Hostile input is refused
 before anything is written: bodies over ``max_body_bytes`` (413), YAML that
 ``orchestrator.yaml_source`` refuses (alias bombs, deep nesting: 422 with the
 located message), names and keys that are not plain identifiers (400), and
@@ -118,20 +119,17 @@ class Service:
 
         spec = load_text(text, source)
         name = rename(spec, as_name).name if as_name is not None else spec.name
-        existing = self.store.find_campaign(name)
-        if existing is not None:
-            hint = (
-                f"it is {existing.state}; resume it, or submit under another name with --as"
-                if user.may_see(existing.owner)
-                else "the name is taken; submit under another name with --as"
-            )
-            raise HTTPException(409, f"campaign {name!r} already exists ({hint})")
-        total = Plan(spec).cell_count()  # counted before expanding: a huge spec costs nothing
+        total = Plan(spec).cell_count()  # arithmetic, before expanding: a huge spec costs nothing
         if total > MAX_TRIALS:
             raise HTTPException(
                 422, f"{source}: expands to {total} trials; the service takes at most {MAX_TRIALS}"
             )
+        # The name is checked inside the write transaction (BEGIN IMMEDIATE), so of racing
+        # submissions of one name exactly one creates it and the others see it taken.
         with self.store.transaction() as conn:
+            existing = self.store.find_campaign(name)
+            if existing is not None:
+                raise self._taken(name, existing, user)
             prepare_campaign(
                 self.store, text=text, source=source, as_name=as_name, owner=user.name, priority=priority
             )
@@ -139,6 +137,21 @@ class Service:
             self.store.add_event(name, "submitted", f"submitted by {user.name}", priority=priority)
         self.queue.wake()
         return self.summary(self.store.campaign(name))
+
+    @staticmethod
+    def _taken(name: str, existing: CampaignRecord, user: User) -> HTTPException:
+        """409 for the user's own campaign; 404 for another's, as every route answers for it."""
+        if user.may_see(existing.owner):
+            return HTTPException(
+                409,
+                f"campaign {name!r} already exists (it is {existing.state}; resume it, "
+                "or submit under another name with --as NAME, ?as=NAME over HTTP)",
+            )
+        return HTTPException(
+            404,
+            f"no campaign {name!r} of yours, and the name is not free: "
+            "submit under another name with --as NAME (?as=NAME over HTTP)",
+        )
 
     # ---------------------------------------------------------------- progress
     def summary(self, record: CampaignRecord, order: list[str] | None = None) -> dict[str, Any]:

@@ -364,10 +364,24 @@ class Operator(_Model):
     """Hide the policy from the operator who places the object and scores the grasp."""
 
 
+def _not_reserved(name: str) -> str:
+    from orchestrator.paths import reserved_name
+
+    why = reserved_name(name)
+    if why:
+        raise ValueError(f"{name!r} {why}: choose another name")
+    return name
+
+
+CampaignName = Annotated[
+    str, Strict(), Field(pattern=CAMPAIGN_NAME_PATTERN), AfterValidator(_not_reserved)
+]
+
+
 class CampaignSpec(_Model):
     """A grasp-trial campaign."""
 
-    name: Annotated[str, Strict(), Field(pattern=CAMPAIGN_NAME_PATTERN)]
+    name: CampaignName
     """Safe as a file name; part of every trial key."""
     description: str = ""
     seed: Seed

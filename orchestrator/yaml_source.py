@@ -15,13 +15,21 @@ Refused, as a located :class:`~orchestrator.spec_errors.SpecError`:
 - duplicate mapping keys, non-scalar keys, unknown tags, binary data, and
   non-finite numbers (``.nan``, ``.inf``), none of which a campaign needs.
 
-Anchors, aliases and ``<<`` merge keys otherwise work as in YAML 1.1, and
-timestamps stay the text they were written as.
+- characters YAML forbids in a stream (``\\x00``, ``\\x07``, U+FFFE...), located
+  to the line and column where they are.
+
+Plain scalars mean what the YAML 1.2 core schema says, not YAML 1.1: only
+``true``/``false`` are booleans (``yes``, ``no``, ``on``, ``off`` stay words),
+only ``null``, ``~`` and nothing are null, integers are decimal (``010`` is
+10; ``0o10`` octal, ``0x10`` hex), ``1e-3`` is a number, and ``1:30`` or
+``2026-12-16`` stay the text they were written as. Anchors, aliases and ``<<``
+merge keys work as usual.
 """
 
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -86,7 +94,8 @@ class SourceDocument:
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also records where each alias is used (compose drops that)."""
+    """SafeLoader reading plain scalars with the YAML 1.2 core schema (see the module
+    docstring), that also records where each alias is used (compose drops that)."""
 
     def __init__(self, stream: str) -> None:
         super().__init__(stream)
@@ -100,6 +109,52 @@ class _Loader(yaml.SafeLoader):
                 self.alias_marks.setdefault(id(target), event.start_mark)
         node: yaml.Node | None = super().compose_node(parent, index)
         return node
+
+
+# YAML 1.2 core schema (spec 1.2.2, section 10.3.2), replacing SafeLoader's YAML 1.1 resolvers.
+_Loader.yaml_implicit_resolvers = {}
+_CORE_RESOLVERS: tuple[tuple[str, str, str | None], ...] = (
+    ("tag:yaml.org,2002:null", r"~|null|Null|NULL|", "~nN"),
+    ("tag:yaml.org,2002:bool", r"true|True|TRUE|false|False|FALSE", "tTfF"),
+    ("tag:yaml.org,2002:int", r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+", "-+0123456789"),
+    (
+        "tag:yaml.org,2002:float",
+        r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)?"
+        r"|[-+]?(\.inf|\.Inf|\.INF)|\.nan|\.NaN|\.NAN",
+        "-+.0123456789",
+    ),
+    (_MERGE_TAG, r"<<", "<"),
+)
+for _tag, _pattern, _first in _CORE_RESOLVERS:
+    _Loader.add_implicit_resolver(_tag, re.compile(f"^(?:{_pattern})$"), list(_first or ""))
+# The empty plain scalar is null too (PyYAML looks resolvers up by first character).
+_Loader.add_implicit_resolver("tag:yaml.org,2002:null", re.compile("^$"), [""])
+
+
+def _core_int(loader: yaml.SafeLoader, node: yaml.Node) -> int:
+    text = str(loader.construct_scalar(node))  # type: ignore[arg-type]
+    if text[:2] in ("0o", "0x"):
+        return int(text[2:], 8 if text[1] == "o" else 16)
+    return int(text, 10)
+
+
+def _core_float(loader: yaml.SafeLoader, node: yaml.Node) -> float:
+    text = str(loader.construct_scalar(node)).lower()  # type: ignore[arg-type]
+    if text.lstrip("+-") in (".inf", ".nan"):
+        return float(text.replace(".", ""))
+    return float(text)
+
+
+def _core_bool(loader: yaml.SafeLoader, node: yaml.Node) -> bool:
+    text = str(loader.construct_scalar(node))  # type: ignore[arg-type]
+    if text.lower() not in ("true", "false"):
+        raise ValueError(f"{text!r} is not true or false")
+    return text.lower() == "true"
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _core_int)
+_Loader.add_constructor("tag:yaml.org,2002:float", _core_float)
+_Loader.add_constructor("tag:yaml.org,2002:bool", _core_bool)
 
 
 def _mark(m: yaml.Mark | None) -> Mark:
@@ -120,7 +175,10 @@ def parse(text: str, name: str = "<text>") -> SourceDocument:
         raise _fail(
             name, f"file is too large ({len(text)} characters, limit {MAX_BYTES})", Mark(1, 1)
         )
-    loader = _Loader(text)
+    try:
+        loader = _Loader(text)
+    except yaml.reader.ReaderError as e:
+        raise _unprintable(name, text, e) from e
     try:
         try:
             root = loader.get_single_node()
@@ -147,6 +205,20 @@ def parse(text: str, name: str = "<text>") -> SourceDocument:
         return doc
     finally:
         loader.dispose()
+
+
+def _unprintable(name: str, text: str, error: yaml.reader.ReaderError) -> SpecError:
+    """A character YAML forbids, located where it is (PyYAML gives only its offset)."""
+    before = text[: error.position]
+    line = before.count("\n") + 1
+    column = error.position - (before.rfind("\n") + 1) + 1
+    code = f"U+{error.character:04X}" if isinstance(error.character, int) else "?"
+    return _fail(
+        name,
+        f"control character {code} is not allowed in YAML",
+        Mark(line, column),
+        'remove it; inside a double-quoted string write it as an escape, e.g. "\\x07"',
+    )
 
 
 def _check_expansion(root: yaml.Node, loader: _Loader, name: str) -> None:
@@ -275,6 +347,8 @@ class _Builder:
             value = self.loader.construct_object(node, deep=True)
         except yaml.MarkedYAMLError as e:
             raise self._error(node, path, f"invalid value: {e.problem}") from e
+        except ValueError as e:  # an explicit tag on text it cannot mean: !!int abc
+            raise self._error(node, path, f"invalid value {node.value!r} for {node.tag}") from e
         if isinstance(value, float) and not math.isfinite(value):
             raise self._error(
                 node, path, f"non-finite number {node.value!r}", "use a finite number"

@@ -189,10 +189,12 @@ def test_two_users_campaigns_queue_together_fairly_and_by_priority(server: Serve
 
 
 def test_resubmitting_a_name_is_a_conflict(server: Server, alices: str) -> None:
-    for who in ("alice", "bob"):
+    # Alice's own name is a conflict; to Bob her campaign does not exist (404, as on GET).
+    for who, code in (("alice", 409), ("bob", 404)):
         r = server.submit(who, null_spec(alices))
-        assert r.status_code == 409
+        assert r.status_code == code
         assert "--as" in r.json()["detail"]
+    assert not any(state in r.json()["detail"] for state in ("queued", "running", "done"))
     r = server.submit("bob", null_spec(alices), **{"as": "bobs-copy"})
     assert r.status_code == 201 and r.json()["campaign"] == "bobs-copy"
     server.wait_state("bob", "bobs-copy", "done")
