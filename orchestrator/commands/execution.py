@@ -30,7 +30,8 @@ TrialKey = Annotated[str, typer.Argument(help="Trial key (or a unique prefix).",
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No live view.")]
 Report = Annotated[bool, typer.Option("--report/--no-report", help="Write the report at the end.")]
 STALE_RUNNER_S = 30.0  # no heartbeat for this long (the scheduler beats every 5 s): the runner died
-STATUS_KEYS = ("campaign", "total", "pending", "running", "done", "errored", "cancelled")
+# The keys of `status --format json`, local or remote (the server's summary has them all).
+STATUS_KEYS = ("campaign", "state", "total", "pending", "running", "done", "errored", "cancelled", "note")
 
 
 def _echo(message: str) -> None:
@@ -197,15 +198,16 @@ def status(
             rows = []
             for n in names:
                 record = store.campaign(n)
-                rows.append({**store.counts(n), "state": _shown_state(record), "note": record.note})
+                rows.append({**store.counts(n), "state": record.state, "note": record.note,
+                             "shown": _shown_state(record)})  # fmt: skip
     if fmt == "json":
         out = [{k: r.get(k) for k in STATUS_KEYS} for r in rows]
         typer.echo(json.dumps(out[0] if campaign else out, indent=2))
         return
     _print_table(
         ["campaign", "state", "done", "total", "running", "pending", "errored", "cancelled", "note"],
-        [[r.get(k) for k in ("campaign", "state", "done", "total", "running", "pending",
-                             "errored", "cancelled", "note")] for r in rows],
+        [[r.get(k) for k in ("campaign", "shown" if "shown" in r else "state", "done", "total", "running",
+                             "pending", "errored", "cancelled", "note")] for r in rows],
     )  # fmt: skip
 
 

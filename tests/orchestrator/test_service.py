@@ -327,6 +327,7 @@ def test_the_remote_cli_submits_and_reports_errors_as_one_line(
     server.wait_state("alice", "alice-cli", "done")
     code, out, _ = graspcamp("status", "alice-cli", "--format", "json")
     assert code == 0 and json.loads(out)["done"] == json.loads(out)["total"] == 40
+    assert json.loads(out)["state"] == "done"
     code, _, err = graspcamp("submit", str(bad))
     assert code == 2 and err.count("\n") == 1
     assert "broken.yaml:" in err and "noop-v2" in err and "Traceback" not in err
