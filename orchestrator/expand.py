@@ -281,6 +281,7 @@ class _Expander:
         self.plan = Plan(spec)
         self.jobs: dict[str, TrainingJob] = {}
         self.fit_keys: dict[tuple[str, str | None], str] = {}
+        self._resolved: dict[str, dict[tuple[Any, ...], tuple[dict[str, Any], dict[str, Any]]]] = {}
         self.policy_content = {name: p.model_dump(mode="json") for name, p in spec.policies.items()}
         self.success = spec.success.to_trial()
         self.sim = spec.sim.to_trial()
@@ -307,18 +308,12 @@ class _Expander:
         spec = self.spec
         for block in spec.blocks:
             backend = block.backend or spec.backend
-            # One block's combinations, resolved once for all its cells; the spec checks
-            # bound their number (spec_checks.MAX_COMBINATIONS) before anything gets here.
-            conditions = [
-                (c, self._randomization(block, c), self._sim(c))
-                for c in self.plan.conditions(block)
-            ]
             for policy in block.policies:
                 entry = spec.policies[policy]
                 for trained_on, obj in self.plan.pairs(block, policy):
                     training_key = self._fit(policy, trained_on)
                     overrides = spec.objects[obj].overrides()
-                    for condition, randomization, sim in conditions:
+                    for condition, randomization, sim in self._conditions(block):
                         cell = Cell(
                             block.name,
                             policy,
@@ -346,6 +341,28 @@ class _Expander:
                 blocks[block.name] += len(pairs) * n * block.trials
         total = sum(blocks.values())
         return Counts(self.spec.name, self.hash, total, cells, blocks, tuple(self.jobs.values()))
+
+    def _conditions(
+        self, block: Block
+    ) -> Iterator[tuple[dict[str, Any], dict[str, Any], dict[str, Any]]]:
+        """(condition, randomization, sim) of each combination, lazily.
+
+        Combinations are re-enumerated per (policy, pair) rather than kept, so memory
+        stays flat; the settings they resolve to are memoised on the axes that set them
+        (usually none), so a million combinations validate a handful of models.
+        """
+        from orchestrator.spec import Randomization, Sim
+
+        memo = self._resolved.setdefault(block.name, {})
+        for c in self.plan.conditions(block):
+            key = tuple(
+                (k, type(v).__name__, v)
+                for k, v in c.items()
+                if k in Randomization.model_fields or k in Sim.model_fields
+            )
+            if key not in memo:
+                memo[key] = (self._randomization(block, c), self._sim(c))
+            yield (c, *memo[key])
 
     def _randomization(self, block: Block, condition: Mapping[str, Any]) -> dict[str, Any]:
         from orchestrator.spec import Randomization

@@ -21,8 +21,8 @@ from pydantic import ValidationError
 from orchestrator.conditions import (
     TooComplexToCount,
     combinations,
-    contains,
     count_combinations,
+    membership,
     value_key,
 )
 from orchestrator.expand import Plan
@@ -38,6 +38,8 @@ if TYPE_CHECKING:
 MAX_TRIALS = 5_000_000
 MAX_COMBINATIONS = 1_000_000
 """Condition combinations of one block; counted by arithmetic, so refusing costs nothing."""
+MAX_AXES = 64
+"""Cartesian axes of one block (each a level of the count's and the expansion's walk)."""
 TRAINING_KINDS = (None, "per_object", "pooled")
 
 
@@ -326,12 +328,13 @@ def _conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[SpecIssue
                         "zip axes walk together: equal lengths",
                     )
                 )
+    known = {axis: {value_key(v) for v in values} for axis, values in axes.items()}
     for k, ex in enumerate(cond.exclude):
         for axis, value in ex.items():
             path = (*base, "exclude", k, axis)
             if axis not in axes:
                 out.append(_unknown(path, "axis", axis, axes, at_key=True))
-            elif value_key(value) not in {value_key(v) for v in axes[axis]}:
+            elif value_key(value) not in known[axis]:
                 out.append(
                     issue(
                         path,
@@ -339,6 +342,14 @@ def _conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[SpecIssue
                         did_you_mean(str(value), [str(v) for v in axes[axis]]),
                     )
                 )
+    if len(cond.cartesian) + bool(cond.zip) > MAX_AXES:
+        out.append(
+            issue(
+                (*base, "cartesian"),
+                f"has {len(axes)} axes (limit {MAX_AXES} cartesian axes and a zip group)",
+                "fewer axes; walk related settings together in a zip group",
+            )
+        )
     if out:
         return out
     try:
@@ -551,9 +562,10 @@ def _share_a_cell(
                 continue
             if not by_condition or block_a is block_b or block_a.conditions == block_b.conditions:
                 return True
-            if any(contains(block_b.conditions, c) for c in combinations(block_a.conditions)):
+            member = membership(block_b.conditions)
+            if any(member(c) for c in combinations(block_a.conditions)):
                 return True
     return False
 
 
-__all__ = ["MAX_COMBINATIONS", "MAX_TRIALS", "check"]
+__all__ = ["MAX_AXES", "MAX_COMBINATIONS", "MAX_TRIALS", "check"]

@@ -7,4 +7,4 @@ policies:
   svr_wht: {type: svr-wht-v1, train: {demonstrations: 5}}
   gentle: {type: impedance-gentle-v1, train: {demonstrations: 5}}
 blocks:
-  - {name: main, policies: [svr_wht, gentle], trials: yes}
+  - {name: main, policies: [svr_wht, gentle], trials: true}
