@@ -6,6 +6,8 @@ import socket
 import sqlite3
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
+from urllib.parse import quote
 
 import httpx
 import pytest
@@ -179,3 +181,133 @@ def test_a_tampered_log_path_outside_the_state_dir_is_not_served(
 def test_malformed_authorization_is_401(hostile: Hostile, header: str) -> None:
     r = httpx.get(f"{hostile.url}/campaigns", headers={"Authorization": header})
     assert r.status_code == 401
+
+
+# ----------------------------------------------------------------- issue 20: the probe's cases
+
+
+def test_racing_submissions_of_one_name_get_one_201_and_no_500(hostile: Hostile) -> None:
+    """10 parallel POSTs of one name, twice: the name check is inside the write transaction."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    for round_ in range(2):
+        name = f"race-{round_}"
+
+        def post(_: int, name: str = name) -> int:
+            with httpx.Client(base_url=hostile.url, timeout=60,
+                              headers={"Authorization": f"Bearer {hostile.token}"}) as c:  # fmt: skip
+                return c.post("/campaigns", content=null_spec(name, trials=2)).status_code
+
+        with ThreadPoolExecutor(10) as pool:
+            codes = sorted(pool.map(post, range(10)))
+        assert codes == [201] + [409] * 9, codes
+        assert hostile.http.get(f"/campaigns/{name}").json()["total"] == 4
+
+
+@pytest.mark.parametrize("char", ["\x00", "\x07", "\ufffe"])
+def test_control_characters_are_a_located_422(hostile: Hostile, unchanged: None, char: str) -> None:
+    body = null_spec("ctl").replace("seed: 7", f"seed: 7{char}")
+    r = hostile.http.post("/campaigns", content=body.encode(), params={"source": "ctl.yaml"})
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"].startswith(f"ctl.yaml:2:8: control character U+{ord(char):04X}")
+
+
+@pytest.mark.parametrize("name", ["nlcamp\n", "graspcamp.sqlite", "artifacts", "graspcamp.sqlite-wal"])
+def test_newline_and_reserved_as_names_are_refused(hostile: Hostile, unchanged: None, name: str) -> None:
+    r = hostile.http.post("/campaigns", content=null_spec("fine"), params={"as": name})
+    assert r.status_code in (400, 422), r.text
+    assert "not a valid campaign name" in r.json()["detail"]
+
+
+def test_a_400_byte_spec_of_10_to_the_8_combinations_is_refused_unbuilt(
+    hostile: Hostile, unchanged: None
+) -> None:
+    axes = "".join(f"        a{i}: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]\n" for i in range(8))
+    body = null_spec("combos", trials=1, objects=("aubergine",)) + "    conditions:\n      cartesian:\n" + axes
+    assert len(body) < 600
+    r = hostile.http.post("/campaigns", content=body, params={"source": "combos.yaml"})
+    assert r.status_code == 422
+    assert r.json()["detail"].startswith("combos.yaml:12:7: blocks[0].conditions: has 100000000")
+
+
+def test_yaml_1_1_words_stay_words_and_the_campaign_is_usable(hostile: Hostile) -> None:
+    body = (
+        "name: words\nseed: 010\nbackend: \"null\"\nobjects: [aubergine]\n"
+        "policies:\n  yes: {type: noop-v1}\n"
+        "blocks:\n  - name: main\n    policies: [yes]\n    trials: 1\n"
+        "    conditions: {cartesian: {answer: [no, yes], mode: [on]}}\n"
+    )
+    assert hostile.http.post("/campaigns", content=body).status_code == 201
+    wait_for(lambda: hostile.http.get("/campaigns/words").json()["state"] == "done", 60, "words done")
+    trials = hostile.http.get("/campaigns/words/trials").json()["trials"]
+    assert sorted(t["condition"] for t in trials) == ["answer=no,mode=on", "answer=yes,mode=on"]
+    assert {t["policy"] for t in trials} == {"yes"}
+    assert hostile.http.post("/campaigns/words/cancel").status_code == 409  # done: usable routes
+
+
+# ----------------------------------------------------------------- fuzz: no 5xx, no traceback
+
+
+@pytest.fixture(scope="module")
+def fuzz_client(hostile: Hostile) -> Iterator[httpx.Client]:
+    with httpx.Client(base_url=hostile.url, timeout=30,
+                      headers={"Authorization": f"Bearer {hostile.token}"}) as c:  # fmt: skip
+        yield c
+
+
+def _no_server_error(r: httpx.Response) -> None:
+    assert r.status_code < 500, (r.request.method, str(r.request.url), r.status_code, r.text[:500])
+    assert "Traceback" not in r.text
+
+
+def test_fuzzed_specs_never_get_a_5xx(fuzz_client: httpx.Client) -> None:
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    from tests.orchestrator.test_spec_hostile import mutated_specs
+
+    # Campaigns a mutation leaves valid are accepted; give them a name of their own each.
+    @settings(max_examples=60, deadline=None, database=None,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])  # fmt: skip
+    @given(mutated_specs(), st.sampled_from([None, "x", "fz\n", "..", "a" * 65]))
+    def post(text: str, as_name: str | None) -> None:
+        params = {"as": as_name} if as_name else {}
+        _no_server_error(fuzz_client.post("/campaigns", content=text.encode("utf-8", "surrogatepass"),
+                                          params=params))  # fmt: skip
+
+    post()
+
+
+def test_every_route_of_the_openapi_document_survives_fuzzed_parameters(fuzz_client: httpx.Client) -> None:
+    """Schemathesis in miniature: each operation of /openapi.json with hypothesis-made path
+    and query values (schemathesis itself is not a dependency of the project)."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    doc = fuzz_client.get("/openapi.json").json()
+    words = st.one_of(
+        st.text(st.characters(codec="utf-8", exclude_categories=["Cs"]), max_size=40),
+        st.sampled_from(["legit", "..", "%2e%2e", "graspcamp.sqlite", "a" * 300, "-1", "1e9"]),
+    )
+    operations = [
+        (method, path, op) for path, item in doc["paths"].items() for method, op in item.items()
+        if not path.endswith("/events")  # an endless stream by design
+    ]  # fmt: skip
+    assert len(operations) >= 15
+
+    @settings(max_examples=150, deadline=None, database=None,
+              suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])  # fmt: skip
+    @given(st.sampled_from(operations), st.data())
+    def call(operation: tuple[str, str, dict[str, Any]], data: st.DataObject) -> None:
+        method, path, op = operation
+        query = {}
+        for p in op.get("parameters", []):
+            value = data.draw(words)
+            if p["in"] == "path":
+                path = path.replace("{" + p["name"] + "}", quote(value, safe="") or "x")
+            elif p["in"] == "query" and data.draw(st.booleans()):
+                query[p["name"]] = value
+        body = data.draw(st.binary(max_size=200)) if method == "post" else None
+        _no_server_error(fuzz_client.request(method.upper(), path, params=query, content=body))
+
+    call()
