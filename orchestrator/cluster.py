@@ -159,6 +159,9 @@ def connect_ray(address: str | None = None, *, num_cpus: int | None = None) -> N
             # "local": a Ray of our own, even when a `ray start` cluster runs on this machine
             # (plain ray.init() would silently join it).
             ray.init(address="local", num_cpus=num_cpus, **kwargs)
+            from orchestrator.ray_reaper import watch
+
+            watch()  # its agents would outlive a kill -9 (or a SIGTERM) of this process
     except ConnectionError as e:
         raise GraspcampError(
             f"cannot reach the Ray cluster at {address}: {e}",
