@@ -9,6 +9,8 @@ orchestration tests control trial duration and failure without MuJoCo:
 - ``test-raise-v1``: a policy whose construction raises (the trial errors);
 - backend ``test-logged``: sleeps ``policy_params["sleep_s"]`` and writes a real
   MCAP log through ``workers.mcap_log.TrialLog``;
+- backend ``test-counted``: leaves one file per execution in ``policy_params["count_dir"]``
+  (so a test counts how often each trial ran, on any node), then sleeps ``sleep_s``;
 - the ``station`` backend is wrapped: a trial whose ``policy_params`` hold
   ``test_station_s`` stands in for a robot (sleeps that long; with
   ``test_lose_once`` naming a file that does not exist yet, it creates it and
@@ -37,6 +39,7 @@ def register() -> None:
     POLICIES.register("test-sleep-v1", "tests.orchestrator.ray_plugins:SleepPolicy", training=None)
     POLICIES.register("test-raise-v1", "tests.orchestrator.ray_plugins:raising_policy", training=None)
     BACKENDS.register("test-logged", "tests.orchestrator.ray_plugins:run_logged_trial")
+    BACKENDS.register("test-counted", "tests.orchestrator.ray_plugins:run_counted_trial")
     BACKENDS.register("station", "tests.orchestrator.ray_plugins:run_station_or_test_trial")
 
 
@@ -78,6 +81,16 @@ def run_logged_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | Non
         log.event(0.1, "lift")
         log.outcome(outcome.to_dict())
     return outcome, log.data
+
+
+def run_counted_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
+    import os
+    import uuid
+
+    folder = Path(spec.policy_params["count_dir"])
+    (folder / f"{spec.key}.{os.uname().nodename}.{uuid.uuid4().hex[:8]}").touch()
+    time.sleep(float(spec.policy_params.get("sleep_s", 0.0)))
+    return Outcome(success=spec.seed % 2 == 0, prehensile_score=4.0, quality_score=4.0), None
 
 
 def run_station_or_test_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
