@@ -13,7 +13,7 @@ import itertools
 import random
 import tracemalloc
 from collections.abc import Callable
-from typing import Any
+from typing import Any, cast
 
 import pytest
 from hypothesis import HealthCheck, given, settings
@@ -146,7 +146,7 @@ def conditions(draw: st.DrawFn) -> Conditions:
     for _ in range(draw(st.integers(0, 6))):
         chosen = draw(st.lists(st.sampled_from(sorted(axes)), unique=True, min_size=1))
         exclude.append({a: draw(st.sampled_from(axes[a] + (9,))) for a in chosen})
-    return Conditions(cartesian=cart, zip=zipped, exclude=tuple(exclude))
+    return Conditions.model_validate({"cartesian": cart, "zip": zipped, "exclude": exclude})
 
 
 def naive_combinations(cond: Conditions) -> list[dict[str, Any]]:
@@ -154,7 +154,8 @@ def naive_combinations(cond: Conditions) -> list[dict[str, Any]]:
     axes, zipped = sorted(cond.cartesian), sorted(cond.zip)
     rows = list(zip(*(cond.zip[a] for a in zipped), strict=True)) if zipped else [()]
     out = []
-    for *values, row in itertools.product(*(cond.cartesian[a] for a in axes), rows):
+    for point in itertools.product(*(cond.cartesian[a] for a in axes), rows):
+        values, row = point[:-1], cast(tuple[Any, ...], point[-1])
         combo = {**dict(zip(axes, values, strict=True)), **dict(zip(zipped, row, strict=True))}
         if not any(
             all(a in combo and value_key(combo[a]) == value_key(v) for a, v in ex.items())
