@@ -58,7 +58,7 @@ class TooComplexToCount(ValueError):
     """The exclusions of a block overlap in too many ways to count within the budget."""
 
 
-MAX_COUNT_WORK = 200_000
+MAX_COUNT_WORK = 50_000
 """Box visits the count of one block may take (well under a second), then it gives up."""
 
 
