@@ -1,0 +1,336 @@
+"""One handover (or bump) episode of the soft hand: the person, the robot's reaction, the checks.
+
+Timeline of a handover (the paper's Sec. IV-B):
+
+1. the person brings the object along the zone's approach direction, at a
+   hand-over speed, until it presses on the zone (a few mm past first touch), and
+   holds it there;
+2. the policy watches the 60 Hz IMU stream; once it decides (a contact, its
+   window, a primitive) it is deaf: the wrist moves to the primitive's pose
+   (straight Cartesian interpolation), then the synergy closes the hand;
+3. the person lets go once the hand has closed (``release_delay_s`` later);
+4. the grip must hold for ``hold_s`` (15 s);
+5. the experimenter hits one finger (a short force pulse on a distal phalanx,
+   checked to read above 0.5 g on that finger's IMU); the grip must survive it.
+
+A bump (zones ``B1``-``B5``) is a tool tapped on the back of a fingertip from
+above and taken away: there the right answer is to not grasp.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from workers.errors import PhysicsError
+from workers.sim.soft_hand.hand import FINGERS, START_POS
+from workers.sim.soft_hand.imu import ImuSampler, common_mode_rejected
+from workers.sim.soft_hand.scene import SoftHandScene
+from workers.sim.soft_hand.zones import Zone, dorsal_contact
+
+EPISODE_DEFAULTS: Mapping[str, float] = {
+    "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "speed_min": 0.12, "speed_max": 0.2,
+    "approach_m": 0.06, "press_m": 0.008, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
+    "close_s": 0.7, "release_delay_s": 0.8, "hold_s": 15.0, "hit_force_n": 4.0, "hit_s": 0.015,
+    "after_hit_s": 1.5, "yaw_jitter_deg": 20.0,
+}
+
+
+@dataclass(slots=True)
+class EpisodeRecord:
+    """What happened; the runner scores it.
+
+    Attributes:
+        triggered: the policy commanded a grasp.
+        decision: the policy's grasp command (``primitive``, ``translation``, ``roll``).
+        rejected: contacts the policy rejected as bumps.
+        held_after_release / held_after_hold / held_after_hit: the checks, in order.
+        hold_time_s: how long the object stayed in the hand after the release.
+        hit_peak_g: the largest common-mode-rejected reading of the hit finger's IMU.
+    """
+
+    zone: str
+    triggered: bool = False
+    decision: dict[str, Any] = field(default_factory=dict)
+    decided_at_s: float | None = None
+    contact_at_s: float | None = None
+    rejected: int = 0
+    held_after_release: bool = False
+    held_after_hold: bool = False
+    held_after_hit: bool = False
+    hold_time_s: float = 0.0
+    hit_finger: str = ""
+    hit_peak_g: float = 0.0
+    peak_force_n: float = 0.0
+    sim_time_s: float = 0.0
+    steps: int = 0
+
+
+def _support(scene: SoftHandScene, data: Any, direction: np.ndarray) -> float:
+    """How far the object's surface reaches along world ``direction`` from its centre."""
+    obj = scene.obj
+    rot = data.geom_xmat[scene.object_geom].reshape(3, 3)
+    u = rot.T @ direction
+    s = obj.size_m
+    if obj.shape == "sphere":
+        return s[0]
+    if obj.shape == "box":
+        return float(np.abs(u) @ np.asarray(s))
+    if obj.shape == "ellipsoid":
+        return float(np.linalg.norm(np.asarray(s) * u))
+    if obj.shape == "cylinder":
+        return float(s[0] * np.sqrt(max(0.0, 1.0 - u[2] ** 2)) + s[1] * abs(u[2]))
+    return float(s[0] + s[1] * abs(u[2]))  # capsule
+
+
+def _yaw_quat(deg: float) -> np.ndarray:
+    a = np.radians(deg) / 2.0
+    return np.array([np.cos(a), 0.0, 0.0, np.sin(a)])
+
+
+class Episode:
+    """Runs one episode on a fresh ``MjData`` of ``scene``; see the module docstring."""
+
+    def __init__(self, scene: SoftHandScene, zone: Zone, rng: np.random.Generator,
+                 settings: Mapping[str, float] | None = None) -> None:
+        import mujoco
+
+        self.mj = mujoco
+        self.scene = scene
+        self.zone = zone
+        self.rng = rng
+        self.cfg = {**EPISODE_DEFAULTS, **(settings or {})}
+        self.model = scene.model
+        self.data = mujoco.MjData(self.model)
+        self.rec = EpisodeRecord(zone.name)
+        self.sampler = ImuSampler(scene, self.cfg["imu_rate_hz"], self.cfg["imu_noise_g"], rng)
+        self.wrist_target = np.zeros(4)
+        self.closure = 0.0
+        self.holder_path: tuple[np.ndarray, np.ndarray, float] | None = None
+        self.holder_t0 = 0.0
+
+    # ------------------------------------------------------------------ set-up
+
+    def _contact_geometry(self) -> tuple[np.ndarray, np.ndarray]:
+        """The zone's surface point and the object's motion direction, in the world."""
+        self.mj.mj_forward(self.model, self.data)
+        b = self.scene.body(self.zone.body)
+        pos = self.data.xpos[b]
+        rot = self.data.xmat[b].reshape(3, 3)
+        point, direction = (dorsal_contact(self.zone) if self.zone.side == "dorsal"
+                            else self.zone.local_contact())
+        return pos + rot @ np.asarray(point), rot @ np.asarray(direction)
+
+    def place(self, yaw_deg: float) -> tuple[np.ndarray, np.ndarray]:
+        """Put the object at its start, ``approach_m`` back along the approach; returns (start, end)."""
+        d = self.data
+        quat = _yaw_quat(yaw_deg)
+        qa = self.scene.object_qpos
+        d.qpos[qa + 3 : qa + 7] = quat
+        d.mocap_quat[self.scene.holder_mocap] = quat
+        point, direction = self._contact_geometry()
+        reach = _support(self.scene, d, -direction)
+        touch = point - direction * reach
+        start = touch - direction * self.cfg["approach_m"]
+        end = touch + direction * self.cfg["press_m"]
+        self._set_holder(start)
+        d.qpos[qa : qa + 3] = start
+        self.mj.mj_forward(self.model, d)
+        return start, end
+
+    def _set_holder(self, pos: np.ndarray) -> None:
+        self.data.mocap_pos[self.scene.holder_mocap] = pos
+
+    # ------------------------------------------------------------------ stepping
+
+    def step(self) -> Any:
+        """One physics step with the wrist and synergy servos set; returns an IMU sample or None."""
+        d = self.data
+        if self.holder_path is not None:
+            a, b, speed = self.holder_path
+            dist = float(np.linalg.norm(b - a))
+            s = min(1.0, (d.time - self.holder_t0) * speed / dist) if dist > 0 else 1.0
+            self._set_holder(a + (b - a) * s)
+        d.ctrl[self.scene.synergy] = self.closure * self.scene.synergy_max
+        d.ctrl[self.scene.wrist_actuators] = self.wrist_target
+        self.mj.mj_step(self.model, d)
+        self.rec.steps += 1
+        if not np.isfinite(d.qacc).all() or abs(d.qpos[self.scene.object_qpos + 2]) > 50:
+            raise PhysicsError(f"soft-hand episode ({self.zone.name}) went unstable at t={d.time:.3f}s")
+        return self.sampler.step(d)
+
+    def run_for(self, seconds: float) -> None:
+        end = self.data.time + seconds
+        while self.data.time < end - 1e-9:
+            self.step()
+
+    def move_holder(self, a: np.ndarray, b: np.ndarray, speed: float) -> None:
+        self.holder_path = (np.asarray(a, float), np.asarray(b, float), float(speed))
+        self.holder_t0 = self.data.time
+
+    # ------------------------------------------------------------------ checks
+
+    def object_held(self) -> bool:
+        """In the hand: touching at least two hand links (or one and the palm) and near the palm."""
+        d = self.data
+        grasp = d.site_xpos[self.scene.grasp_site]
+        pos = d.xpos[self.scene.object_body]
+        if np.linalg.norm(pos - grasp) > 0.16:
+            return False
+        touching: set[int] = set()
+        og, hand = self.scene.object_geom, self.scene.hand_geoms
+        for i in range(d.ncon):
+            c = d.contact[i]
+            other = c.geom2 if c.geom1 == og else c.geom1 if c.geom2 == og else -1
+            if other in hand:
+                touching.add(int(other))
+        return len(touching) >= 2
+
+    def grip_force(self) -> float:
+        """Total normal force between the object and the hand (N)."""
+        d = self.data
+        total = 0.0
+        og = self.scene.object_geom
+        f = np.zeros(6)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if og in (c.geom1, c.geom2):
+                self.mj.mj_contactForce(self.model, d, i, f)
+                total += abs(f[0])
+        return total
+
+    # ------------------------------------------------------------------ phases
+
+    def watch(self, policy: Any, seconds: float) -> None:
+        """Feed the IMU stream to the policy until it commands a grasp or time runs out."""
+        end = self.data.time + seconds
+        og, hand = self.scene.object_geom, self.scene.hand_geoms
+        while self.data.time < end:
+            sample = self.step()
+            if self.rec.contact_at_s is None:
+                for i in range(self.data.ncon):
+                    c = self.data.contact[i]
+                    if (c.geom1 == og and c.geom2 in hand) or (c.geom2 == og and c.geom1 in hand):
+                        self.rec.contact_at_s = float(self.data.time)
+                        break
+            if sample is None:
+                continue
+            decision = policy.act(sample.as_observation())
+            if not decision:
+                continue
+            if decision.get("reject"):
+                self.rec.rejected += 1
+                continue
+            self.rec.triggered = True
+            self.rec.decided_at_s = float(self.data.time)
+            self.rec.decision = {k: (np.asarray(v).tolist() if isinstance(v, np.ndarray) else v)
+                                 for k, v in decision.items()}
+            return
+
+    def execute(self, translation: np.ndarray, roll: float) -> None:
+        """The primitive: straight Cartesian move of the wrist, then close the synergy."""
+        start = self.wrist_target.copy()
+        goal = start + np.array([*translation, roll])
+        lin = float(np.linalg.norm(goal[:3] - start[:3])) / self.cfg["wrist_speed"]
+        ang = abs(goal[3] - start[3]) / self.cfg["roll_speed"]
+        duration = max(0.25, lin, ang)
+        t0 = self.data.time
+        while self.data.time - t0 < duration:
+            s = (self.data.time - t0) / duration
+            s = s * s * (3.0 - 2.0 * s)  # smoothstep: no jerk at either end
+            self.wrist_target = start + (goal - start) * s
+            self.step()
+        self.wrist_target = goal
+        self.run_for(0.1)
+        t0 = self.data.time
+        while self.data.time - t0 < self.cfg["close_s"]:
+            self.closure = min(1.0, (self.data.time - t0) / self.cfg["close_s"])
+            self.step()
+        self.closure = 1.0
+
+    def hold(self, seconds: float) -> float:
+        """Let time pass in 0.25 s chunks; returns how long the object stayed held."""
+        held_for = 0.0
+        chunk = 0.25
+        while held_for < seconds - 1e-9:
+            self.run_for(min(chunk, seconds - held_for))
+            if not self.object_held():
+                return held_for
+            held_for += chunk
+        return seconds
+
+    def hit(self) -> None:
+        """A short force pulse on the back of one distal phalanx (seeded), pushing it palmar."""
+        finger = FINGERS[int(self.rng.integers(len(FINGERS)))]
+        self.rec.hit_finger = finger
+        b = self.scene.body(f"{finger}_dist")
+        tip = FINGERS.index(finger)
+        rot = self.data.xmat[b].reshape(3, 3)
+        force = -rot[:, 2] * self.cfg["hit_force_n"]
+        peak = 0.0
+        t0 = self.data.time
+        while self.data.time - t0 < 0.3:
+            pulse = self.data.time - t0 < self.cfg["hit_s"]
+            self.data.xfrc_applied[b, :3] = force if pulse else 0.0
+            sample = self.step()
+            if sample is not None:
+                peak = max(peak, float(np.linalg.norm(common_mode_rejected(sample)[tip])))
+        self.data.xfrc_applied[b, :3] = 0.0
+        self.rec.hit_peak_g = peak
+
+
+def run_handover(scene: SoftHandScene, zone: Zone, policy: Any, rng: np.random.Generator,
+                 settings: Mapping[str, float] | None = None) -> EpisodeRecord:
+    """A full handover of ``scene``'s object at ``zone``; see the module docstring."""
+    ep = Episode(scene, zone, rng, settings)
+    cfg = ep.cfg
+    yaw = 90.0 + float(rng.uniform(-cfg["yaw_jitter_deg"], cfg["yaw_jitter_deg"]))
+    start, end = ep.place(yaw)
+    ep.run_for(0.2)  # the sensors settle at the start posture
+    ep.move_holder(start, end, float(rng.uniform(cfg["speed_min"], cfg["speed_max"])))
+    ep.watch(policy, cfg["watch_s"])
+    rec = ep.rec
+    if rec.triggered:
+        dec = rec.decision
+        ep.execute(np.asarray(dec.get("translation", (0.0, 0.0, 0.0)), float), float(dec.get("roll", 0.0)))
+    ep.run_for(cfg["release_delay_s"])
+    rec.peak_force_n = ep.grip_force()
+    ep.data.eq_active[0] = 0  # the person lets go
+    ep.holder_path = None
+    ep.run_for(0.5)
+    rec.held_after_release = ep.object_held()
+    if rec.held_after_release:
+        rec.hold_time_s = 0.5 + ep.hold(cfg["hold_s"] - 0.5)
+        rec.held_after_hold = rec.hold_time_s >= cfg["hold_s"] - 1e-6
+    if rec.held_after_hold:
+        ep.hit()
+        ep.run_for(cfg["after_hit_s"])
+        rec.held_after_hit = ep.object_held()
+    rec.sim_time_s = float(ep.data.time)
+    return rec
+
+
+def run_bump(scene: SoftHandScene, zone: Zone, policy: Any, rng: np.random.Generator,
+             settings: Mapping[str, float] | None = None) -> EpisodeRecord:
+    """A tool tapped on the back of a fingertip from above and taken away."""
+    ep = Episode(scene, zone, rng, settings)
+    start, end = ep.place(90.0 + float(rng.uniform(-20.0, 20.0)))
+    ep.run_for(0.2)
+    speed = float(rng.uniform(0.2, 0.35))
+    ep.move_holder(start, end, speed)
+    tap = float(np.linalg.norm(end - start)) / speed
+    t0 = ep.data.time
+    while ep.data.time - t0 < tap + 0.05 and not ep.rec.triggered:
+        ep.watch(policy, 1.0 / ep.cfg["imu_rate_hz"])
+    if not ep.rec.triggered:
+        ep.move_holder(end, start, speed)
+        ep.watch(policy, 0.8)
+    ep.rec.sim_time_s = float(ep.data.time)
+    return ep.rec
+
+
+def start_wrist() -> tuple[float, float, float]:
+    return START_POS
