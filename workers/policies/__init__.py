@@ -55,6 +55,15 @@ POLICIES.register(
     "impedance-strong-v1", "workers.policies.impedance:strong", training="pooled", demonstrations="haptic"
 )
 
+# Seed 004: touch-triggered grasp primitives of a soft hand, learned from demonstrations with
+# the SoftHand handle (a person grasping a tennis ball from 13 directions), and the
+# no-primitive baseline that closes the hand where it was touched.
+POLICIES.register(
+    "touch-primitives-v1", "workers.policies.touch_primitives:touch_primitives",
+    training="pooled", demonstrations="softhand_handle",
+)
+POLICIES.register("touch-close-v1", "workers.policies.touch_primitives:touch_close", training=None)
+
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     """Instantiate the policy of ``spec`` (cached per worker process by artifact)."""
@@ -79,8 +88,4 @@ POLICIES.register(
 )
 POLICIES.register(
     "sac-portion-v1", "workers.policies.declared:sac_portion", training="pooled", implemented=False
-)
-POLICIES.register(
-    "touch-primitives-v1", "workers.policies.declared:touch_primitives",
-    training="pooled", demonstrations="haptic", implemented=False,
 )

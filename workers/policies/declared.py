@@ -1,6 +1,6 @@
-"""Policy ids declared for the sketched campaigns of seeds 001-004, not implemented yet.
+"""Policy ids declared for the sketched campaigns of seeds 001-003, not implemented yet.
 
-They are registered (``implemented=False``) so that ``campaigns/seed00[1-4]_*.yaml``
+They are registered (``implemented=False``) so that ``campaigns/seed00[1-3]_*.yaml``
 validate and expand with their real structure: policies, training, objects and
 conditions. Building one raises :class:`NotImplementedPolicyError`, which the
 trial records as an error naming the seed, never as a failed grasp.
@@ -49,7 +49,3 @@ rlmp_sarsa = DeclaredPolicy(
 trpo_hand = DeclaredPolicy("trpo-hand-v1", "002", "TRPO grasp-and-lift policy, optional touch")
 # Seed 003: SAC choosing a grasp pose and gripper width to portion a target weight.
 sac_portion = DeclaredPolicy("sac-portion-v1", "003", "SAC portioning of noodle-like food")
-# Seed 004: 13 touch-triggered wrist primitives extracted from human demonstrations.
-touch_primitives = DeclaredPolicy(
-    "touch-primitives-v1", "004", "touch-triggered grasp primitives of a soft hand"
-)

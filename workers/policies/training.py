@@ -24,6 +24,9 @@ from workers.trial import TrainingJob
 TRAINING_CODE_VERSION = "1"
 """Bumped when a change here alters artifacts; part of what training keys may hash."""
 
+DEMO_SOURCES = ("haptic", "non_haptic", "softhand_handle")
+"""Demonstration interfaces: seed 000's teleoperator with or without force feedback, and
+seed 004's SoftHand handle (a person wearing the hand grasps a ball; soft_hand.demonstrations)."""
 DEMO_PARAMS = {"source", "count", "min_rating", "object_overrides", "randomization", "sim"}
 
 
@@ -54,11 +57,17 @@ def _demonstrations(job: TrainingJob) -> bytes:
     if job.object is None:
         raise WorkerError(f"demonstrations job {job.key}: needs an object")
     source = p.get("source", "haptic")
-    if source not in ("haptic", "non_haptic"):
-        raise WorkerError(f"demonstrations job {job.key}: source {source!r}", hint="haptic or non_haptic")
+    if source not in DEMO_SOURCES:
+        raise WorkerError(f"demonstrations job {job.key}: source {source!r}", hint=", ".join(DEMO_SOURCES))
     count = int(p.get("count", 50))
     if count < 1:
         raise WorkerError(f"demonstrations job {job.key}: count must be >= 1, got {count}")
+    if source == "softhand_handle":
+        import json
+
+        from workers.sim.soft_hand.demonstrations import collect
+
+        return json.dumps(collect(count, job.seed, job.object)).encode()
     demos = collect_demonstrations(
         job.object,
         source=source,
@@ -85,7 +94,9 @@ def _fit(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:
             f"policy {job.policy_type!r} has nothing to fit",
             hint="declare training: null for it, or give its factory a fit() method",
         )
-    sets = [DemonstrationSet.from_bytes(inputs[k]) for k in job.depends_on]
+    # A factory whose demonstrations are not DemonstrationSets decodes its own.
+    decode = getattr(factory, "demonstration_set", None) or DemonstrationSet.from_bytes
+    sets = [decode(inputs[k]) for k in job.depends_on]
     if not sets:
         raise WorkerError(f"fit job {job.key} ({job.policy_type}): no demonstration inputs")
     params = dict(job.params)

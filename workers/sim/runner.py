@@ -88,8 +88,17 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
 
 
 def run_sim_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
-    """Run one simulated trial; raises PhysicsError when the simulation fails."""
+    """Run one simulated trial; raises PhysicsError when the simulation fails.
+
+    A policy that names another scene (``policy.scene``, e.g. seed 004's
+    ``soft_handover``) runs there instead of the produce-grasping env.
+    """
     from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
+
+    if getattr(policy, "scene", None) == "soft_handover":
+        from workers.sim.soft_hand.runner import run_handover_trial
+
+        return run_handover_trial(spec, policy)
 
     env = env_for(spec)
     obs, _ = env.reset(seed=spec.seed, options={"randomization": trial_randomization(spec)})

@@ -32,7 +32,7 @@ from workers.sim.soft_hand.scene import SoftHandScene
 from workers.sim.soft_hand.zones import Zone, dorsal_contact
 
 EPISODE_DEFAULTS: Mapping[str, float] = {
-    "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "speed_min": 0.12, "speed_max": 0.2,
+    "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "speed_min": 0.18, "speed_max": 0.3,
     "approach_m": 0.06, "press_m": 0.008, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
     "close_s": 0.7, "release_delay_s": 0.8, "hold_s": 15.0, "hit_force_n": 4.0, "hit_s": 0.015,
     "after_hit_s": 1.5, "yaw_jitter_deg": 20.0,

@@ -64,6 +64,7 @@ class SoftHandParams:
     Attributes:
         joint_stiffness: spring of each flexion joint toward open (N m / rad).
         joint_damping: N m s / rad.
+        abduction_stiffness: the sideways spring at each finger's base (N m / rad).
         motor_kp: synergy servo gain on the tendon length (N m / rad of tendon length).
         motor_force: the motor's force limit on the tendon (N m per unit coupling): the grip.
         pad_friction: sliding friction of the glove (padded rubber).
@@ -72,6 +73,7 @@ class SoftHandParams:
 
     joint_stiffness: float = 0.06
     joint_damping: float = 0.006
+    abduction_stiffness: float = 0.15
     motor_kp: float = 1.5
     motor_force: float = 0.2
     pad_friction: float = 1.1
@@ -117,6 +119,12 @@ def _finger_xml(f: Finger, p: SoftHandParams) -> str:
             f'stiffness="{p.joint_stiffness * STIFFNESS_SCALE[i]:.4f}" damping="{p.joint_damping}" '
             'springref="0" armature="0.00002"/>'
         )
+        if i == 0:
+            # The soft finger's sideways give: a passive, sprung abduction at its base.
+            out.append(
+                f'<joint name="{f.name}_abd" axis="0 0 1" limited="true" range="-0.35 0.35" '
+                f'stiffness="{p.abduction_stiffness}" damping="{p.joint_damping}" armature="0.00002"/>'
+            )
         out.append(
             f'<geom name="{f.name}_{seg}" class="pad" type="capsule" size="{r:.5f}" '
             f'fromto="0 0 0 {length:.5f} 0 0"/>'
