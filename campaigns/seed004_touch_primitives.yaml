@@ -1,15 +1,21 @@
-# Sketch of seed 004 ("Touch-Based Grasp Primitives for Soft Hands: Applications to
-# Human-to-Robot Handover Tasks and Beyond", Sec. IV):
-#   handover  22 objects handed to the hand from 29 contact directions (distal D1-D13,
-#             intermediate I1-I8, proximal P1-P8), three times each: 1914 trials
-#             (Table II)
-#   table     tennis ball, teddy bear and water bottle grasped from a table along
-#             three approach trajectories at 11.5-17.5 cm/s (Sec. IV-C)
-# The 13 primitives are learned from a human grasping a tennis ball from 13
-# directions, three times each (39 demonstrations, Sec. III-A).
-# The policy type is declared but not implemented yet: this validates and expands.
+# Seed 004 ("Touch-Based Grasp Primitives for Soft Hands: Applications to
+# Human-to-Robot Handover Tasks and Beyond", Sec. III-IV), in simulation:
+#   handover  22 objects handed to the soft hand at 29 contact zones (distal D1-D13,
+#             intermediate I1-I8, proximal P1-P8), three times each: 1914 trials with
+#             the primitives (Table II), and the same 1914 with the no-primitive
+#             baseline (close the hand in place on contact)
+#   bumps     a wrench tapped on the back of each fingertip from above (B1-B5), twice:
+#             10 taps, the paper's false-positive test (88% rejected there)
+# The 13 primitives are extracted from a simulated person grasping a tennis ball on a
+# pole from 13 directions, three times each (39 demonstrations, Sec. III-A), through
+# the SoftHand handle (workers/sim/soft_hand/demonstrations.py).
+# The paper's published numbers: seed004_touch_primitives.reference.yaml (next to this).
+# Not built: the table grasps of Sec. IV-C (tennis ball, teddy bear, bottle approached
+# along three trajectories), which the paper reports only qualitatively.
+# Measured cost of this campaign (one core, see the reduced one): see BENCHMARKS or the
+# issue-18 report; run it on a cluster (graspcamp serve / worker start).
 name: seed004_touch_primitives
-description: Touch-triggered grasp primitives of a soft hand, handover and table grasps.
+description: Touch-triggered grasp primitives of a soft hand in human-to-robot handovers.
 seed: 4
 backend: sim
 
@@ -20,12 +26,15 @@ objects: [screwdriver, wrench, reel, battery_aa, pliers, plier, hammer, hotglue_
 policies:
   primitives:
     type: touch-primitives-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 15.0}
     train: {demonstrations: 39, objects: [tennis_ball]}
+  close_in_place:
+    type: touch-close-v1
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 15.0}
 
 blocks:
   - name: handover
-    policies: [primitives]
+    policies: [primitives, close_in_place]
     objects: [screwdriver, wrench, reel, battery_aa, pliers, plier, hammer, hotglue_gun,
               caliper, pen, stapler, bottle, torch, computer_mouse, cell_phone, eraser,
               lighter, table_tennis_ball, human_hand, mug, can, teddy_bear]
@@ -34,16 +43,16 @@ blocks:
       cartesian:
         contact: [D1, D2, D3, D4, D5, D6, D7, D8, D9, D10, D11, D12, D13,
                   I1, I2, I3, I4, I5, I6, I7, I8, P1, P2, P3, P4, P5, P6, P7, P8]
-  - name: table
+  - name: bumps
     policies: [primitives]
-    objects: [tennis_ball, teddy_bear, bottle]
-    trials: 5
+    objects: [wrench]
+    trials: 2
     conditions:
       cartesian:
-        trajectory: [vertical, side, front]
-        speed_cm_s: [11.5, 17.5]
+        contact: [B1, B2, B3, B4, B5]
 
-# Success: the grip holds for 15 s (and survives the experimenter's tap).
+# Success: the grip holds for 15 s and survives a hit above 0.5 g on a finger
+# (prehensile 4 on the soft-hand scale, workers/sim/soft_hand/runner.py).
 success:
   min_prehensile: 4.0
 

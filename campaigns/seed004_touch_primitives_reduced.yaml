@@ -1,0 +1,43 @@
+# The reduced seed-004 campaign: runs on a laptop core in a few minutes
+# (`graspcamp run campaigns/seed004_touch_primitives_reduced.yaml`).
+# Same policies, training (39 demonstrations) and scoring as
+# seed004_touch_primitives.yaml; 6 of its 22 objects (thin and flat ones among them),
+# 8 of its 29 zones (distal, intermediate and proximal), one handover each, with the
+# primitives and with the close-in-place baseline; plus the 10 bump taps.
+name: seed004_touch_primitives_reduced
+description: Seed 004 handovers, reduced (6 objects x 8 zones x 2 policies + 10 bumps).
+seed: 4
+backend: sim
+
+objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug, tennis_ball]
+
+policies:
+  primitives:
+    type: touch-primitives-v1
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 15.0}
+    train: {demonstrations: 39, objects: [tennis_ball]}
+  close_in_place:
+    type: touch-close-v1
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 15.0}
+
+blocks:
+  - name: handover
+    policies: [primitives, close_in_place]
+    objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug]
+    trials: 1
+    conditions:
+      cartesian:
+        contact: [D1, D4, D7, D11, I3, I5, P3, P5]
+  - name: bumps
+    policies: [primitives]
+    objects: [wrench]
+    trials: 2
+    conditions:
+      cartesian:
+        contact: [B1, B2, B3, B4, B5]
+
+success:
+  min_prehensile: 4.0
+
+sim:
+  duration_s: 20.0

@@ -1,0 +1,118 @@
+"""Seed 004's soft hand: the model, the IMU processing, the primitives policy, and one physics check."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from workers.sim.soft_hand.imu import (
+    ContactDetector, ImuSample, best_match, common_mode_rejected, correlation, window_vector,
+)
+from workers.sim.soft_hand.zones import BUMPS, DEMO_DIRECTIONS, ZONES, zone
+
+
+def _sample(t: float, tip_acc: np.ndarray | None = None, flex_dps: float = 0.0) -> ImuSample:
+    acc = np.zeros((6, 3))
+    acc[:, 2] = 1.0  # gravity on every IMU, same frames
+    if tip_acc is not None:
+        acc[:5] += tip_acc
+    gyro = np.zeros((6, 3))
+    gyro[:5, 1] = flex_dps
+    return ImuSample(t, acc, gyro, np.tile(np.eye(3), (5, 1, 1)))
+
+
+def test_zones_are_the_papers_29_and_13_demonstrated_directions() -> None:
+    assert len(ZONES) == 29 and sum(n.startswith("D") for n in ZONES) == 13
+    assert sum(n.startswith("I") for n in ZONES) == 8 and sum(n.startswith("P") for n in ZONES) == 8
+    assert DEMO_DIRECTIONS == tuple(f"D{i}" for i in range(1, 14)) and len(BUMPS) == 5
+    with pytest.raises(KeyError, match="did you mean"):
+        zone("D14")
+
+
+def test_common_mode_rejection_cancels_gravity_and_the_arm() -> None:
+    s = _sample(0.0)
+    s.acc[:, 0] += 0.3  # the whole hand accelerating: every IMU reads it
+    assert np.allclose(common_mode_rejected(s), 0.0)
+
+
+def test_detector_needs_a_spike_over_threshold_then_a_rebound() -> None:
+    det = ContactDetector(threshold_g=0.5)
+    spike = np.zeros((5, 3))
+    spike[1] = (0.0, 0.0, 0.9)
+    found = None
+    for k in range(60):
+        tip = spike if k == 20 else spike * 0.5 if k == 21 else None
+        found = found or det.push(_sample(k / 60, tip))
+    assert found is not None and found.index == 20 and found.peak_imu == 1
+    assert found.vector.shape == (450,) and np.max(np.abs(found.vector)) == pytest.approx(1.0)
+    quiet = ContactDetector(threshold_g=0.5)
+    assert all(quiet.push(_sample(k / 60, spike * 0.4 if k == 20 else None)) is None for k in range(60))
+
+
+def test_matching_picks_the_most_correlated_profile() -> None:
+    rng = np.random.default_rng(0)
+    profiles = {f"D{i}": window_vector(rng.normal(size=(30, 5, 3))) for i in range(1, 14)}
+    noisy = window_vector(np.asarray(profiles["D7"]).reshape(5, 3, 30).transpose(2, 0, 1)
+                          + rng.normal(scale=0.05, size=(30, 5, 3)))
+    assert correlation(profiles["D7"], profiles["D7"]) == pytest.approx(1.0)
+    assert best_match(noisy, profiles)[0] == "D7"
+
+
+def test_policy_rejects_a_tap_from_above_and_grasps_otherwise() -> None:
+    from workers.policies.touch_primitives import touch_close, touch_primitives
+
+    vec = window_vector(np.random.default_rng(1).normal(size=(30, 5, 3))).tolist()
+    demos = {"demonstrations": [
+        {"direction": "D4", "vector": vec, "translation": [0.1, 0.0, 0.02], "roll": 0.0, "verified": True},
+        {"direction": "D4", "vector": vec, "translation": [0.12, 0.0, 0.02], "roll": 0.0, "verified": True},
+    ]}
+    art = touch_primitives.fit([demos], object_id=None, policy_params={}, train={}, seed=0)
+    assert json.loads(art)["primitives"]["D4"]["translation"] == pytest.approx([0.11, 0.0, 0.02])
+    spike = np.zeros((5, 3))
+    spike[1] = (0.0, 0.0, 1.0)
+    for flex, expect in ((40.0, "reject"), (-5.0, "primitive")):
+        policy = touch_primitives({}, art)
+        policy.reset({})
+        answers = [policy.act(_sample(k / 60, spike if k == 20 else None, flex if 19 <= k <= 22 else 0.0)
+                              .as_observation()) for k in range(60)]
+        decided = [a for a in answers if a]
+        assert len(decided) == 1 and expect in decided[0]
+    baseline = touch_close({}, None)
+    baseline.reset({})
+    out = [baseline.act(_sample(k / 60, spike if k == 20 else None).as_observation()) for k in range(60)]
+    assert [a["primitive"] for a in out if a] == ["close_in_place"]
+    with pytest.raises(Exception, match="did you mean 'reject_dps'"):
+        touch_close({"reject_dp": 3}, None)
+
+
+def test_synergy_closes_every_finger_and_they_adapt_around_an_object() -> None:
+    import mujoco
+
+    from workers.sim.catalog import get_object
+    from workers.sim.soft_hand.episode import Episode
+    from workers.sim.soft_hand.scene import SoftHandScene
+
+    def closed(with_ball: bool) -> np.ndarray:
+        scene = SoftHandScene(get_object("tennis_ball"))
+        ep = Episode(scene, ZONES["P5"], np.random.default_rng(0))
+        ep.place(90.0)
+        d = ep.data
+        qa = scene.object_qpos
+        at = d.site_xpos[scene.grasp_site].copy() if with_ball else np.array([1.0, 1.0, 0.2])
+        d.qpos[qa : qa + 3] = at
+        ep._set_holder(at)
+        mujoco.mj_forward(scene.model, d)
+        ep.closure = 1.0
+        ep.run_for(0.8)
+        held = ep.object_held()
+        names = [f"{f}_{s}_flex" for f in ("index", "middle", "ring", "little") for s in ("prox", "mid", "dist")]
+        q = np.array([d.qpos[scene.model.joint(n).qposadr[0]] for n in names])
+        return q, held
+
+    free, held_free = closed(False)
+    wrapped, held_ball = closed(True)
+    assert held_ball and not held_free
+    assert np.all(free > 0.8)  # one motor closed all of them
+    assert np.mean(wrapped) < np.mean(free) - 0.2  # the ball stopped them where it is
