@@ -30,7 +30,8 @@ from workers.sim.soft_hand.zones import DEMO_DIRECTIONS, ZONES
 CANDIDATES = ((1.0, 0.0), (1.0, 0.35), (1.0, -0.35), (0.8, 0.0), (1.2, 0.0), (0.8, 0.35), (0.8, -0.35),
               (0.6, 0.0))
 REACTION_S = 0.15
-HAND_SPEED = 0.15
+HAND_SPEED = (0.15, 0.25)
+"""The person's hand speed toward the ball (m/s), drawn per demonstration."""
 
 
 def _try_pose(ep: Episode, state: np.ndarray, translation: np.ndarray, roll: float) -> bool:
@@ -66,11 +67,12 @@ def demonstrate(scene: SoftHandScene, direction: str, rng: np.random.Generator,
     contact: Any = None
     touched_at: float | None = None
     og, hand = scene.object_geom, scene.hand_geoms
+    speed = float(rng.uniform(*HAND_SPEED))
     t0 = ep.data.time
     while ep.data.time - t0 < 2.0:
         moving = touched_at is None or ep.data.time - touched_at < REACTION_S
         if moving:
-            ep.wrist_target[:3] += -direction_w * HAND_SPEED * scene.model.opt.timestep
+            ep.wrist_target[:3] += -direction_w * speed * scene.model.opt.timestep
         sample = ep.step()
         if touched_at is None:
             for i in range(ep.data.ncon):

@@ -32,7 +32,7 @@ from workers.sim.soft_hand.scene import SoftHandScene
 from workers.sim.soft_hand.zones import Zone, dorsal_contact
 
 EPISODE_DEFAULTS: Mapping[str, float] = {
-    "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "speed_min": 0.18, "speed_max": 0.3,
+    "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "imu_lpf_hz": 45.0, "speed_min": 0.18, "speed_max": 0.3,
     "approach_m": 0.06, "press_m": 0.008, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
     "close_s": 0.7, "release_delay_s": 0.8, "hold_s": 15.0, "hit_force_n": 4.0, "hit_s": 0.015,
     "after_hit_s": 1.5, "yaw_jitter_deg": 20.0,
@@ -106,7 +106,8 @@ class Episode:
         self.model = scene.model
         self.data = mujoco.MjData(self.model)
         self.rec = EpisodeRecord(zone.name)
-        self.sampler = ImuSampler(scene, self.cfg["imu_rate_hz"], self.cfg["imu_noise_g"], rng)
+        self.sampler = ImuSampler(scene, self.cfg["imu_rate_hz"], self.cfg["imu_noise_g"], rng,
+                                  self.cfg["imu_lpf_hz"])
         self.wrist_target = np.zeros(4)
         self.closure = 0.0
         self.holder_path: tuple[np.ndarray, np.ndarray, float] | None = None

@@ -77,7 +77,7 @@ class SoftHandParams:
     motor_kp: float = 1.5
     motor_force: float = 0.2
     pad_friction: float = 1.1
-    wrist_kp: float = 4000.0
+    wrist_kp: float = 20000.0
 
 
 def _thumb_axes() -> tuple[np.ndarray, np.ndarray]:

@@ -1,10 +1,10 @@
 """The glove's IMUs and the paper's contact processing (Sec. III-B, IV-A).
 
 :class:`ImuSampler` turns MuJoCo's accelerometer and gyro readings (every physics
-step) into the IMU stream the robot sees: averaged over each sample period (the
-MPU-9250's low-pass filter), sampled at 60 Hz (the paper's RS485 rate), with
-white noise. Everything below works on that stream only, never on the simulator:
+step) into the IMU stream the robot sees: low-pass filtered (the MPU-9250's
+digital filter), sampled at 60 Hz (the paper's RS485 rate), with white noise. Everything below works on that stream only, never on the simulator:
 
+0. the sensor: MuJoCo's readings through the chip's low-pass filter, sampled at 60 Hz;
 1. common-mode rejection: each fingertip's acceleration expressed in the frame
    of the reference IMU on the back of the hand, minus the reference reading
    (gravity and the arm's own motion cancel);
@@ -53,27 +53,34 @@ class ImuSample:
 
 
 class ImuSampler:
-    """Accumulates per-step sensor readings; emits an :class:`ImuSample` every period."""
+    """Low-pass filters per-step sensor readings; emits an :class:`ImuSample` every period.
 
-    def __init__(self, scene: Any, rate_hz: float, noise_g: float, rng: np.random.Generator) -> None:
+    The filter is first order at ``lpf_hz`` (the MPU-9250's digital low-pass, e.g.
+    its 44.8 Hz setting); the output is sampled at ``rate_hz`` (60 Hz on the paper's bus).
+    """
+
+    def __init__(self, scene: Any, rate_hz: float, noise_g: float, rng: np.random.Generator,
+                 lpf_hz: float = 45.0) -> None:
         self.scene = scene
         self.period = 1.0 / rate_hz
         self.noise_g = noise_g
         self.rng = rng
-        self._sum = np.zeros(36)
-        self._n = 0
+        dt = float(scene.model.opt.timestep)
+        self._alpha = 1.0 - float(np.exp(-2.0 * np.pi * lpf_hz * dt))
+        self._state: np.ndarray | None = None
         self._next = self.period
 
     def step(self, data: Any) -> ImuSample | None:
         """Call after every physics step; returns a sample when one period is complete."""
-        self._sum += data.sensordata[self.scene.sensor_slice]
-        self._n += 1
+        raw = data.sensordata[self.scene.sensor_slice]
+        if self._state is None:
+            self._state = raw.copy()
+        else:
+            self._state += self._alpha * (raw - self._state)
         if data.time + 1e-9 < self._next:
             return None
         self._next += self.period
-        mean = self._sum / max(self._n, 1)
-        self._sum[:] = 0.0
-        self._n = 0
+        mean = self._state
         acc = mean[:18].reshape(6, 3) / G + self.rng.normal(0.0, self.noise_g, (6, 3))
         gyro = np.degrees(mean[18:].reshape(6, 3)) + self.rng.normal(0.0, 0.1, (6, 3))
         mats = data.site_xmat[self.scene.imu_sites].reshape(6, 3, 3)
@@ -122,7 +129,11 @@ def correlation(a: np.ndarray, b: np.ndarray, max_lag: int = 3) -> float:
 
 @dataclass(slots=True)
 class Contact:
-    """A detected contact: its sample index, the window vector, and the bump evidence."""
+    """A detected contact: its sample index, the window vector, and the bump evidence.
+
+    ``flexion_rate_dps`` is the flexion rate, at the spike, of the fingertip turning the
+    fastest: positive (flexing) when it was pushed from above.
+    """
 
     index: int
     t: float
@@ -169,10 +180,13 @@ class ContactDetector:
         win = np.array(self.filtered[c - self.pre : c - self.pre + self.window])
         mags = np.linalg.norm(self.filtered[c], axis=1)
         imu = int(np.argmax(mags))
-        flex = np.array(self.flex[max(0, c - 2) : c + 4])
+        # The gyro at the spike, of the fingertip that turned the most (the touched one:
+        # the others only lag behind the jolted hand).
+        flex = np.array(self.flex[max(0, c - 1) : c + 1])
+        row, turned = np.unravel_index(int(np.argmax(np.abs(flex))), flex.shape)
         self.reset()
-        return Contact(c, self.times[c] if c < len(self.times) else 0.0, window_vector(win),
-                       float(mags[imu]), imu, float(np.max(flex[:, imu])))
+        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu,
+                       float(flex[row, turned]))
 
     def reset(self) -> None:
         """Forget the pending contact (the stream goes on)."""
