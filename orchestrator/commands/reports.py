@@ -255,3 +255,64 @@ def results_import(
                 f"{where}{column}: {message}", hint=e.hint or "nothing was imported"
             ) from e
     _echo(f"imported {count} trials from {file} into campaign {campaign!r}")
+
+
+@root.command("table")
+def table(
+    campaign: Annotated[str, typer.Argument(help="Campaign name.", metavar="CAMPAIGN", show_default=False)],
+    rows: Annotated[
+        str, typer.Option("--rows", help="Row field: policy, object, block, trained_on or a condition axis.")
+    ] = "object",
+    cols: Annotated[str, typer.Option("--cols", help="Column field (as --rows).")] = "policy",
+    where: Annotated[
+        list[str] | None,
+        typer.Option("--where", help="FIELD=VALUE, repeatable: only those trials (e.g. policy=primitives).",
+                     show_default=False),
+    ] = None,
+    reference: Annotated[
+        Path | None,
+        typer.Option("--reference", help="Published margins (YAML: total, by_<field>, by_cell) to compare with.",
+                     show_default=False),
+    ] = None,
+    against: Annotated[
+        str | None,
+        typer.Option("--against", help="Another campaign (e.g. a lab's, imported) to compare cell by cell.",
+                     show_default=False),
+    ] = None,
+    fmt: Annotated[str, typer.Option("--format", help="md or json.")] = "md",
+) -> None:
+    """A two-way success table with margins (seed 004's Table II form), optionally against a reference.
+
+    The reference is a published-margins file (--reference) or another campaign (--against: a simulated campaign against a lab's imported one, cell by cell); each entry shows both rates, the difference, our Wilson interval and Fisher's exact p.
+    """
+    import json
+
+    from orchestrator.reporting import campaign_records
+    from orchestrator.store import Store
+    from results.crosstab import compare_tables, compare_with_reference, crosstab, load_reference
+    from results.crosstab_report import render_json, render_markdown
+    from results.errors import ResultsError
+
+    if fmt not in ("md", "json"):
+        raise GraspcampError(f"unknown table format {fmt!r}", hint="md or json")
+    filters: dict[str, str] = {}
+    for item in where or ():
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise GraspcampError(f"--where {item!r} is not FIELD=VALUE", hint="e.g. --where policy=primitives")
+        filters[key.strip()] = value.strip()
+    try:
+        with Store() as store:
+            tab = crosstab(campaign_records(store, campaign), rows, cols, filters)
+            comparisons = []
+            if against is not None:
+                other = crosstab(campaign_records(store, against), rows, cols, filters)
+                comparisons.append(compare_tables(tab, other, f"campaign {against}"))
+        if reference is not None:
+            comparisons.append(compare_with_reference(tab, load_reference(reference)))
+    except ResultsError as e:
+        raise GraspcampError(e.message, hint=e.hint) from e
+    if fmt == "json":
+        typer.echo(json.dumps(render_json(tab, tuple(comparisons)), indent=2))
+    else:
+        typer.echo(render_markdown(tab, tuple(comparisons)))
