@@ -59,7 +59,7 @@ def render_comparison(cmp: Comparison) -> list[str]:
                 ""]
         out += _table([name, *header[1:]], [_row(c) for c in entries])
     if cmp.cells:
-        out += ["", "By cell", ""] + _table(["cell", *header[1:]], [_row(c) for c in cmp.cells])
+        out += ["", "By cell", "", *_table(["cell", *header[1:]], [_row(c) for c in cmp.cells])]
     return out
 
 

@@ -8,7 +8,12 @@ import numpy as np
 import pytest
 
 from workers.sim.soft_hand.imu import (
-    ContactDetector, ImuSample, best_match, common_mode_rejected, correlation, window_vector,
+    ContactDetector,
+    ImuSample,
+    best_match,
+    common_mode_rejected,
+    correlation,
+    window_vector,
 )
 from workers.sim.soft_hand.zones import BUMPS, DEMO_DIRECTIONS, ZONES, zone
 
@@ -26,7 +31,7 @@ def _sample(t: float, tip_acc: np.ndarray | None = None, flex_dps: float = 0.0) 
 def test_zones_are_the_papers_29_and_13_demonstrated_directions() -> None:
     assert len(ZONES) == 29 and sum(n.startswith("D") for n in ZONES) == 13
     assert sum(n.startswith("I") for n in ZONES) == 8 and sum(n.startswith("P") for n in ZONES) == 8
-    assert DEMO_DIRECTIONS == tuple(f"D{i}" for i in range(1, 14)) and len(BUMPS) == 5
+    assert tuple(f"D{i}" for i in range(1, 14)) == DEMO_DIRECTIONS and len(BUMPS) == 5
     with pytest.raises(KeyError, match="did you mean"):
         zone("D14")
 
@@ -94,7 +99,7 @@ def test_synergy_closes_every_finger_and_they_adapt_around_an_object() -> None:
     from workers.sim.soft_hand.episode import Episode
     from workers.sim.soft_hand.scene import SoftHandScene
 
-    def closed(with_ball: bool) -> np.ndarray:
+    def closed(with_ball: bool) -> tuple[np.ndarray, bool]:
         scene = SoftHandScene(get_object("tennis_ball"))
         ep = Episode(scene, ZONES["P5"], np.random.default_rng(0))
         ep.place(90.0)

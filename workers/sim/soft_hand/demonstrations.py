@@ -30,6 +30,7 @@ from workers.sim.soft_hand.zones import DEMO_DIRECTIONS, ZONES
 CANDIDATES = ((1.0, 0.0), (1.0, 0.35), (1.0, -0.35), (0.8, 0.0), (1.2, 0.0), (0.8, 0.35), (0.8, -0.35),
               (0.6, 0.0))
 REACTION_S = 0.15
+"""The person's reaction time: they stop this long after the touch."""
 HAND_SPEED = (0.15, 0.25)
 """The person's hand speed toward the ball (m/s), drawn per demonstration."""
 
@@ -66,7 +67,6 @@ def demonstrate(scene: SoftHandScene, direction: str, rng: np.random.Generator,
     detector = ContactDetector(threshold_g=0.5)
     contact: Any = None
     touched_at: float | None = None
-    og, hand = scene.object_geom, scene.hand_geoms
     speed = float(rng.uniform(*HAND_SPEED))
     t0 = ep.data.time
     while ep.data.time - t0 < 2.0:
@@ -74,11 +74,7 @@ def demonstrate(scene: SoftHandScene, direction: str, rng: np.random.Generator,
         if moving:
             ep.wrist_target[:3] += -direction_w * speed * scene.model.opt.timestep
         sample = ep.step()
-        if touched_at is None:
-            for i in range(ep.data.ncon):
-                c = ep.data.contact[i]
-                if (c.geom1 == og and c.geom2 in hand) or (c.geom2 == og and c.geom1 in hand):
-                    touched_at = float(ep.data.time)
+        touched_at = ep.rec.contact_at_s
         if sample is not None and contact is None:
             contact = detector.push(sample)
         if contact is not None and touched_at is not None and not moving:

@@ -3,8 +3,8 @@
 Timeline of a handover (the paper's Sec. IV-B):
 
 1. the person brings the object along the zone's approach direction, at a
-   hand-over speed, until it presses on the zone (a few mm past first touch), and
-   holds it there;
+   hand-over speed, feels it touch the hand, stops after their reaction time
+   (pressing it into the compliant fingers meanwhile) and holds it there;
 2. the policy watches the 60 Hz IMU stream; once it decides (a contact, its
    window, a primitive) it is deaf: the wrist moves to the primitive's pose
    (straight Cartesian interpolation), then the synergy closes the hand;
@@ -33,7 +33,7 @@ from workers.sim.soft_hand.zones import Zone, dorsal_contact
 
 EPISODE_DEFAULTS: Mapping[str, float] = {
     "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "imu_lpf_hz": 45.0, "speed_min": 0.18, "speed_max": 0.3,
-    "approach_m": 0.06, "press_m": 0.008, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
+    "approach_m": 0.06, "press_m": 0.008, "reaction_s": 0.15, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
     "close_s": 0.7, "release_delay_s": 0.8, "hold_s": 15.0, "hit_force_n": 4.0, "hit_s": 0.015,
     "after_hit_s": 1.5, "yaw_jitter_deg": 20.0,
 }
@@ -112,6 +112,8 @@ class Episode:
         self.closure = 0.0
         self.holder_path: tuple[np.ndarray, np.ndarray, float] | None = None
         self.holder_t0 = 0.0
+        # The person stops this long after the object first touches the hand (None: never).
+        self.stop_after_touch_s: float | None = None
 
     # ------------------------------------------------------------------ set-up
 
@@ -150,6 +152,10 @@ class Episode:
     def step(self) -> Any:
         """One physics step with the wrist and synergy servos set; returns an IMU sample or None."""
         d = self.data
+        if self.holder_path is not None and self.stop_after_touch_s is not None:
+            touched = self.rec.contact_at_s
+            if touched is not None and d.time - touched >= self.stop_after_touch_s:
+                self.holder_path = None  # the person felt the touch and holds still
         if self.holder_path is not None:
             a, b, speed = self.holder_path
             dist = float(np.linalg.norm(b - a))
@@ -159,9 +165,21 @@ class Episode:
         d.ctrl[self.scene.wrist_actuators] = self.wrist_target
         self.mj.mj_step(self.model, d)
         self.rec.steps += 1
+        if self.rec.contact_at_s is None and self.touching():
+            self.rec.contact_at_s = float(d.time)
         if not np.isfinite(d.qacc).all() or abs(d.qpos[self.scene.object_qpos + 2]) > 50:
             raise PhysicsError(f"soft-hand episode ({self.zone.name}) went unstable at t={d.time:.3f}s")
         return self.sampler.step(d)
+
+    def touching(self) -> bool:
+        """Whether the object touches any hand link (what the person feels and sees)."""
+        d = self.data
+        og, hand = self.scene.object_geom, self.scene.hand_geoms
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if (c.geom1 == og and c.geom2 in hand) or (c.geom2 == og and c.geom1 in hand):
+                return True
+        return False
 
     def run_for(self, seconds: float) -> None:
         end = self.data.time + seconds
@@ -208,15 +226,8 @@ class Episode:
     def watch(self, policy: Any, seconds: float) -> None:
         """Feed the IMU stream to the policy until it commands a grasp or time runs out."""
         end = self.data.time + seconds
-        og, hand = self.scene.object_geom, self.scene.hand_geoms
         while self.data.time < end:
             sample = self.step()
-            if self.rec.contact_at_s is None:
-                for i in range(self.data.ncon):
-                    c = self.data.contact[i]
-                    if (c.geom1 == og and c.geom2 in hand) or (c.geom2 == og and c.geom1 in hand):
-                        self.rec.contact_at_s = float(self.data.time)
-                        break
             if sample is None:
                 continue
             decision = policy.act(sample.as_observation())
@@ -291,7 +302,11 @@ def run_handover(scene: SoftHandScene, zone: Zone, policy: Any, rng: np.random.G
     yaw = 90.0 + float(rng.uniform(-cfg["yaw_jitter_deg"], cfg["yaw_jitter_deg"]))
     start, end = ep.place(yaw)
     ep.run_for(0.2)  # the sensors settle at the start posture
-    ep.move_holder(start, end, float(rng.uniform(cfg["speed_min"], cfg["speed_max"])))
+    # The person moves on for their reaction time after the touch, then holds still.
+    speed = float(rng.uniform(cfg["speed_min"], cfg["speed_max"]))
+    direction = (end - start) / max(float(np.linalg.norm(end - start)), 1e-9)
+    ep.stop_after_touch_s = cfg["reaction_s"]
+    ep.move_holder(start, start + direction * (cfg["approach_m"] + 0.1), speed)
     ep.watch(policy, cfg["watch_s"])
     rec = ep.rec
     if rec.triggered:

@@ -193,7 +193,7 @@ class ContactDetector:
         self.contact_at = None
 
 
-def best_match(vector: np.ndarray, profiles: Mapping[str, Sequence[float]]) -> tuple[str, float]:
+def best_match(vector: np.ndarray, profiles: Mapping[str, Sequence[float] | np.ndarray]) -> tuple[str, float]:
     """Step 4: the stored profile most correlated with ``vector`` and its correlation."""
     scores = {name: correlation(vector, np.asarray(p, dtype=float)) for name, p in profiles.items()}
     name = max(scores, key=lambda n: scores[n])

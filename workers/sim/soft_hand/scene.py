@@ -16,7 +16,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from workers.sim.catalog import ObjectSpec
-from workers.sim.soft_hand.hand import FINGERS, IMUS, SEGMENTS, WRIST_JOINTS, SoftHandParams, hand_xml
+from workers.sim.soft_hand.hand import (
+    FINGERS,
+    IMUS,
+    SEGMENTS,
+    WRIST_JOINTS,
+    SoftHandParams,
+    hand_xml,
+)
 
 if TYPE_CHECKING:
     import mujoco
