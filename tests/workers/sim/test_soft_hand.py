@@ -121,3 +121,19 @@ def test_synergy_closes_every_finger_and_they_adapt_around_an_object() -> None:
     assert held_ball and not held_free
     assert np.all(free > 0.8)  # one motor closed all of them
     assert np.mean(wrapped) < np.mean(free) - 0.2  # the ball stopped them where it is
+
+
+def test_the_fit_path_demonstrates_in_the_sim_and_extracts_primitives() -> None:
+    from workers.policies.training import run_job
+    from workers.trial import TrainingJob
+
+    demo = TrainingJob("d", "demonstrations", "tennis_ball", None,
+                       {"source": "softhand_handle", "count": 2}, (), seed=3)
+    blob = run_job(demo, {})
+    demos = json.loads(blob)["demonstrations"]
+    assert [d["direction"] for d in demos] == ["D1", "D2"]
+    assert all(d["vector"] is not None and d["peak_g"] > 0.5 for d in demos)  # the touch was felt
+    assert all(d["verified"] for d in demos)  # and the demonstrated grasp held the ball
+    fit = TrainingJob("f", "fit", None, "touch-primitives-v1", {"policy_params": {}, "train": {}}, ("d",), 3)
+    prims = json.loads(run_job(fit, {"d": blob}))["primitives"]
+    assert sorted(prims) == ["D1", "D2"] and len(prims["D1"]["profile"]) == 450

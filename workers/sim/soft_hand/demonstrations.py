@@ -30,7 +30,8 @@ from workers.sim.soft_hand.zones import DEMO_DIRECTIONS, ZONES
 CANDIDATES = ((1.0, 0.0), (1.0, 0.35), (1.0, -0.35), (0.8, 0.0), (1.2, 0.0), (0.8, 0.35), (0.8, -0.35),
               (0.6, 0.0))
 REACTION_S = 0.15
-"""The person's reaction time: they stop this long after the touch."""
+"""The person's reaction time: they stop this long after the touch (or once they pressed
+``press_m``, as the person of a handover, workers.sim.soft_hand.episode)."""
 HAND_SPEED = (0.15, 0.25)
 """The person's hand speed toward the ball (m/s), drawn per demonstration."""
 
@@ -70,7 +71,8 @@ def demonstrate(scene: SoftHandScene, direction: str, rng: np.random.Generator,
     speed = float(rng.uniform(*HAND_SPEED))
     t0 = ep.data.time
     while ep.data.time - t0 < 2.0:
-        moving = touched_at is None or ep.data.time - touched_at < REACTION_S
+        moving = touched_at is None or (ep.data.time - touched_at < REACTION_S
+                                        and (ep.data.time - touched_at) * speed < ep.cfg["press_m"])
         if moving:
             ep.wrist_target[:3] += -direction_w * speed * scene.model.opt.timestep
         sample = ep.step()

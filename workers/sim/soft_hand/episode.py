@@ -4,7 +4,8 @@ Timeline of a handover (the paper's Sec. IV-B):
 
 1. the person brings the object along the zone's approach direction, at a
    hand-over speed, feels it touch the hand, stops after their reaction time
-   (pressing it into the compliant fingers meanwhile) and holds it there;
+   or once they pressed ``press_m`` (1.5 cm) into the compliant fingers, whichever
+   comes first, and holds it there;
 2. the policy watches the 60 Hz IMU stream; once it decides (a contact, its
    window, a primitive) it is deaf: the wrist moves to the primitive's pose
    (straight Cartesian interpolation), then the synergy closes the hand;
@@ -33,7 +34,7 @@ from workers.sim.soft_hand.zones import Zone, dorsal_contact
 
 EPISODE_DEFAULTS: Mapping[str, float] = {
     "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "imu_lpf_hz": 45.0, "speed_min": 0.18, "speed_max": 0.3,
-    "approach_m": 0.06, "press_m": 0.008, "reaction_s": 0.15, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
+    "approach_m": 0.06, "press_m": 0.015, "reaction_s": 0.15, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
     "close_s": 0.7, "release_delay_s": 0.8, "hold_s": 15.0, "hit_force_n": 4.0, "hit_s": 0.015,
     "after_hit_s": 1.5, "yaw_jitter_deg": 20.0,
 }
@@ -154,7 +155,8 @@ class Episode:
         d = self.data
         if self.holder_path is not None and self.stop_after_touch_s is not None:
             touched = self.rec.contact_at_s
-            if touched is not None and d.time - touched >= self.stop_after_touch_s:
+            if touched is not None and (d.time - touched >= self.stop_after_touch_s
+                                        or (d.time - touched) * self.holder_path[2] >= self.cfg["press_m"]):
                 self.holder_path = None  # the person felt the touch and holds still
         if self.holder_path is not None:
             a, b, speed = self.holder_path
