@@ -34,7 +34,18 @@ policies:
 
 blocks:
   - name: handover
-    policies: [primitives, close_in_place]
+    policies: [primitives]
+    objects: [screwdriver, wrench, reel, battery_aa, pliers, plier, hammer, hotglue_gun,
+              caliper, pen, stapler, bottle, torch, computer_mouse, cell_phone, eraser,
+              lighter, table_tennis_ball, human_hand, mug, can, teddy_bear]
+    trials: 3
+    conditions:
+      cartesian:
+        contact: [D1, D2, D3, D4, D5, D6, D7, D8, D9, D10, D11, D12, D13,
+                  I1, I2, I3, I4, I5, I6, I7, I8, P1, P2, P3, P4, P5, P6, P7, P8]
+  # The same handovers (same seeds: same speeds, yaws, hits) without primitives.
+  - name: baseline
+    policies: [close_in_place]
     objects: [screwdriver, wrench, reel, battery_aa, pliers, plier, hammer, hotglue_gun,
               caliper, pen, stapler, bottle, torch, computer_mouse, cell_phone, eraser,
               lighter, table_tennis_ball, human_hand, mug, can, teddy_bear]

@@ -22,7 +22,15 @@ policies:
 
 blocks:
   - name: handover
-    policies: [primitives, close_in_place]
+    policies: [primitives]
+    objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug]
+    trials: 1
+    conditions:
+      cartesian:
+        contact: [D1, D4, D7, D11, I3, I5, P3, P5]
+  # The same handovers (same seeds: same speeds, yaws, hits) without primitives.
+  - name: baseline
+    policies: [close_in_place]
     objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug]
     trials: 1
     conditions:
