@@ -9,7 +9,9 @@
 # The 13 primitives are extracted from a simulated person grasping a tennis ball on a
 # pole from 13 directions, three times each (39 demonstrations, Sec. III-A), through
 # the SoftHand handle (workers/sim/soft_hand/demonstrations.py).
-# The paper's published numbers: seed004_touch_primitives.reference.yaml (next to this).
+# The paper's published numbers: campaigns/reference/seed004_table2.yaml; compare with
+#   graspcamp table seed004_touch_primitives --rows contact --cols object --where block=handover \
+#     --reference campaigns/reference/seed004_table2.yaml
 # Not built: the table grasps of Sec. IV-C (tennis ball, teddy bear, bottle approached
 # along three trajectories), which the paper reports only qualitatively.
 # Measured cost of this campaign (one core, see the reduced one): see BENCHMARKS or the
