@@ -11,8 +11,8 @@ Timeline of a handover (the paper's Sec. IV-B):
    (straight Cartesian interpolation), then the synergy closes the hand;
 3. the person lets go once the hand has closed (``release_delay_s`` later);
 4. the grip must hold for ``hold_s`` (15 s);
-5. the experimenter hits one finger (a short force pulse on a distal phalanx,
-   checked to read above 0.5 g on that finger's IMU); the grip must survive it.
+5. the experimenter hits one finger (short force pulses on a distal phalanx,
+   harder until that finger's IMU reads above 0.5 g); the grip must survive it.
 
 A bump (zones ``B1``-``B5``) is a tool tapped on the back of a fingertip from
 above and taken away: there the right answer is to not grasp.
@@ -277,22 +277,30 @@ class Episode:
         return seconds
 
     def hit(self) -> None:
-        """A short force pulse on the back of one distal phalanx (seeded), pushing it palmar."""
+        """Hit one finger (seeded): force pulses on the back of its distal phalanx, pushing it palmar.
+
+        As the experimenter, harder until that finger's IMU reads above 0.5 g (a finger
+        pressed on the object barely moves under a light tap): ``hit_force_n``, then
+        twice and four times that. ``hit_peak_g`` is the largest reading.
+        """
         finger = FINGERS[int(self.rng.integers(len(FINGERS)))]
         self.rec.hit_finger = finger
         b = self.scene.body(f"{finger}_dist")
         tip = FINGERS.index(finger)
-        rot = self.data.xmat[b].reshape(3, 3)
-        force = -rot[:, 2] * self.cfg["hit_force_n"]
         peak = 0.0
-        t0 = self.data.time
-        while self.data.time - t0 < 0.3:
-            pulse = self.data.time - t0 < self.cfg["hit_s"]
-            self.data.xfrc_applied[b, :3] = force if pulse else 0.0
-            sample = self.step()
-            if sample is not None:
-                peak = max(peak, float(np.linalg.norm(common_mode_rejected(sample)[tip])))
-        self.data.xfrc_applied[b, :3] = 0.0
+        for scale in (1.0, 2.0, 4.0):
+            rot = self.data.xmat[b].reshape(3, 3)
+            force = -rot[:, 2] * self.cfg["hit_force_n"] * scale
+            t0 = self.data.time
+            while self.data.time - t0 < 0.3:
+                pulse = self.data.time - t0 < self.cfg["hit_s"]
+                self.data.xfrc_applied[b, :3] = force if pulse else 0.0
+                sample = self.step()
+                if sample is not None:
+                    peak = max(peak, float(np.linalg.norm(common_mode_rejected(sample)[tip])))
+            self.data.xfrc_applied[b, :3] = 0.0
+            if peak > 0.5 or not self.object_held():
+                break
         self.rec.hit_peak_g = peak
 
 

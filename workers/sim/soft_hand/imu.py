@@ -131,8 +131,8 @@ def correlation(a: np.ndarray, b: np.ndarray, max_lag: int = 3) -> float:
 class Contact:
     """A detected contact: its sample index, the window vector, and the bump evidence.
 
-    ``flexion_rate_dps`` is the flexion rate, at the spike, of the fingertip turning the
-    fastest: positive (flexing) when it was pushed from above.
+    ``flexion_rate_dps`` is the largest flexion rate, around the spike, of the fingertip
+    that read it: positive (flexing) when it was pushed from above.
     """
 
     index: int
@@ -180,13 +180,11 @@ class ContactDetector:
         win = np.array(self.filtered[c - self.pre : c - self.pre + self.window])
         mags = np.linalg.norm(self.filtered[c], axis=1)
         imu = int(np.argmax(mags))
-        # The gyro at the spike, of the fingertip that turned the most (the touched one:
-        # the others only lag behind the jolted hand).
-        flex = np.array(self.flex[max(0, c - 1) : c + 1])
-        row, turned = np.unravel_index(int(np.argmax(np.abs(flex))), flex.shape)
+        # The paper's bump evidence: the gyro of the IMU that read the spike, around the
+        # spike (a sample on each side: the chip's filter delays the gyro a little).
+        flex = np.array(self.flex[max(0, c - 1) : c + 2])[:, imu]
         self.reset()
-        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu,
-                       float(flex[row, turned]))
+        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu, float(np.max(flex)))
 
     def reset(self) -> None:
         """Forget the pending contact (the stream goes on)."""

@@ -68,6 +68,7 @@ def score(rec: EpisodeRecord, hold_s: float, bump: bool, success: Mapping[str, f
         "primitive": rec.decision.get("primitive"), "correlation": rec.decision.get("correlation"),
         "contact_peak_g": rec.decision.get("peak_g"), "hold_time_s": round(rec.hold_time_s, 3),
         "hit_finger": rec.hit_finger or None, "hit_peak_g": round(rec.hit_peak_g, 3),
+        "hit_over_0_5g": rec.hit_peak_g > 0.5,
         "failure": failure, "steps": rec.steps,
         "detection_latency_s": (None if rec.decided_at_s is None or rec.contact_at_s is None
                                 else round(rec.decided_at_s - rec.contact_at_s, 4)),
