@@ -137,3 +137,25 @@ def test_the_fit_path_demonstrates_in_the_sim_and_extracts_primitives() -> None:
     fit = TrainingJob("f", "fit", None, "touch-primitives-v1", {"policy_params": {}, "train": {}}, ("d",), 3)
     prims = json.loads(run_job(fit, {"d": blob}))["primitives"]
     assert sorted(prims) == ["D1", "D2"] and len(prims["D1"]["profile"]) == 450
+
+
+def test_a_phone_touched_at_a_fingertip_needs_the_primitive() -> None:
+    """Closing in place pushes a thin phone off the fingertip; the demonstrated wrist move grasps it."""
+    from workers.policies.touch_primitives import TouchPolicy
+    from workers.sim.catalog import get_object
+    from workers.sim.soft_hand.demonstrations import demonstrate
+    from workers.sim.soft_hand.episode import run_handover
+    from workers.sim.soft_hand.scene import SoftHandScene
+
+    demo = demonstrate(SoftHandScene(get_object("tennis_ball")), "D4", np.random.default_rng(5))
+    assert demo["verified"] and demo["vector"] is not None
+    primitive = {"D4": {"profile": demo["vector"], "translation": demo["translation"], "roll": demo["roll"]}}
+    phone = SoftHandScene(get_object("cell_phone"))
+    outcomes = {}
+    for name, prims in (("primitive", primitive), ("in_place", None)):
+        policy = TouchPolicy({}, prims)
+        policy.reset({})
+        rec = run_handover(phone, ZONES["D4"], policy, np.random.default_rng(2))
+        assert rec.triggered
+        outcomes[name] = rec.held_after_hit
+    assert outcomes == {"primitive": True, "in_place": False}
