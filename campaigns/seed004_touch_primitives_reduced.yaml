@@ -11,14 +11,19 @@ backend: sim
 
 objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug, tennis_ball]
 
+# reject_dps: a contact is a bump (no grasp) when the fastest-turning finger flexes faster
+# than this at the spike. The paper's 15 deg/s is its hardware's; on the simulated hand's
+# light fingers, taps from above read 100-200 deg/s and 10 of 39 real handovers read
+# 14-37 deg/s (thumb and tip contacts), so the simulated campaigns use 60 (measured on
+# 13 taps and 39 handovers, see workers/sim/soft_hand/imu.py).
 policies:
   primitives:
     type: touch-primitives-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 15.0}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 60.0}
     train: {demonstrations: 39, objects: [tennis_ball]}
   close_in_place:
     type: touch-close-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 15.0}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 60.0}
 
 blocks:
   - name: handover

@@ -185,7 +185,8 @@ class ContactDetector:
         # the finger that turned the fastest. The thumb is left out: on its longer,
         # heavier chain it swings with every jolt of the wrist, whichever way the touch
         # came (measured: with the thumb, or with the IMU that read the spike, taps from
-        # above were rejected 0/13 and 5/13 times; this way 13/13).
+        # above were rejected 0/13 and 5/13 times; this way 13/13, with 10 of 39 real
+        # handovers also read above the paper's 15 deg/s: the campaigns use 60).
         flex = np.array(self.flex[max(0, c - 1) : c + 2])[:, 1:]
         row, col = np.unravel_index(int(np.argmax(np.abs(flex))), flex.shape)
         self.reset()
