@@ -52,5 +52,15 @@ blocks:
 success:
   min_prehensile: 4.0
 
+# Primitives against closing in place, on the same handovers (trial i of each cell
+# shares its seed: the same speed, yaw and hit).
+analysis:
+  comparisons:
+    - a: primitives
+      b: close_in_place
+      test: mcnemar
+      pair_by: cell
+      blocks: [handover, baseline]
+
 sim:
   duration_s: 20.0
