@@ -14,8 +14,14 @@
 #     --reference campaigns/reference/seed004_table2.yaml
 # Not built: the table grasps of Sec. IV-C (tennis ball, teddy bear, bottle approached
 # along three trajectories), which the paper reports only qualitatively.
-# Measured cost of this campaign (one core, see the reduced one): see BENCHMARKS or the
-# issue-18 report; run it on a cluster (graspcamp serve / worker start).
+# Cost, projected from measured runs (2026-12-16, the shared 2-core dev machine): a
+# handover is 2,300-10,300 physics steps (a held object is simulated through its 15 s
+# hold and the hit), 3.3-5.8k on average with primitives and 2.8-3.2k without; the
+# whole campaign is 13-17 M steps: about 20-25 core-minutes at the 10-16k steps/s of an
+# idle core, 1.8-2.3 core-hours at the 2.1k steps/s measured under today's load (the
+# 242-trial zones campaign took 500 s wall on 2 loaded cores: 2.1 s a trial, so ~2.2 h
+# for 3838 trials here). Training (39 demonstrations) is 50-180 s, once. MCAP: ~9 KB a
+# trial. Run it on a cluster (graspcamp serve / worker start) or overnight.
 name: seed004_touch_primitives
 description: Touch-triggered grasp primitives of a soft hand in human-to-robot handovers.
 seed: 4
