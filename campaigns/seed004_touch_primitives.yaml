@@ -6,14 +6,15 @@
 #             baseline (close the hand in place on contact)
 #   bumps     a wrench tapped on the back of each fingertip from above (B1-B5), twice:
 #             10 taps, the paper's false-positive test (88% rejected there)
+#   table     tennis ball, teddy bear and water bottle Velcroed to a table, the hand moved
+#             onto them along three trajectories at 11.5 and 17.5 cm/s (Sec. IV-C), five
+#             times each: 90 trials (workers/sim/soft_hand/table.py)
 # The 13 primitives are extracted from a simulated person grasping a tennis ball on a
 # pole from 13 directions, three times each (39 demonstrations, Sec. III-A), through
 # the SoftHand handle (workers/sim/soft_hand/demonstrations.py).
 # The paper's published numbers: campaigns/reference/seed004_table2.yaml; compare with
 #   graspcamp table seed004_touch_primitives --rows contact --cols object --where block=handover \
 #     --reference campaigns/reference/seed004_table2.yaml
-# Not built: the table grasps of Sec. IV-C (tennis ball, teddy bear, bottle approached
-# along three trajectories), which the paper reports only qualitatively.
 # Cost, projected from measured runs (2026-12-16, the shared 2-core dev machine): a
 # handover is 2,300-10,300 physics steps (a held object is simulated through its 15 s
 # hold and the hit), 3.3-5.8k on average with primitives and 2.8-3.2k without; the
@@ -67,6 +68,16 @@ blocks:
       cartesian:
         contact: [D1, D2, D3, D4, D5, D6, D7, D8, D9, D10, D11, D12, D13,
                   I1, I2, I3, I4, I5, I6, I7, I8, P1, P2, P3, P4, P5, P6, P7, P8]
+  # Sec. IV-C: the arm moves the hand onto an object Velcroed to a table, along three
+  # trajectories at the paper's two speeds; the paper reports these only qualitatively.
+  - name: table
+    policies: [primitives]
+    objects: [tennis_ball, teddy_bear, bottle]
+    trials: 5
+    conditions:
+      cartesian:
+        trajectory: [vertical, side, front]
+        speed_cm_s: [11.5, 17.5]
   - name: bumps
     policies: [primitives]
     objects: [wrench]

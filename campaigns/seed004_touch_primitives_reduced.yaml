@@ -3,13 +3,14 @@
 # Same policies, training (39 demonstrations) and scoring as
 # seed004_touch_primitives.yaml; 6 of its 22 objects (thin and flat ones among them),
 # 8 of its 29 zones (distal, intermediate and proximal), one handover each, with the
-# primitives and with the close-in-place baseline; plus the 10 bump taps.
+# primitives and with the close-in-place baseline; the 10 bump taps; and the 18 table
+# grasps (3 objects x 3 trajectories x 2 speeds, once each).
 name: seed004_touch_primitives_reduced
-description: Seed 004 handovers, reduced (6 objects x 8 zones x 2 policies + 10 bumps).
+description: Seed 004 handovers, reduced (6 objects x 8 zones x 2 policies + 10 bumps + 18 table grasps).
 seed: 4
 backend: sim
 
-objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug, tennis_ball]
+objects: [cell_phone, pen, wrench, bottle, table_tennis_ball, mug, tennis_ball, teddy_bear]
 
 # reject_dps: a contact is a bump (no grasp) when the fastest-turning finger flexes faster
 # than this at the spike. The paper's 15 deg/s is its hardware's; on the simulated hand's
@@ -41,6 +42,16 @@ blocks:
     conditions:
       cartesian:
         contact: [D1, D4, D7, D11, I3, I5, P3, P5]
+  # Sec. IV-C: the arm moves the hand onto an object Velcroed to a table, along three
+  # trajectories at the paper's two speeds; the paper reports these only qualitatively.
+  - name: table
+    policies: [primitives]
+    objects: [tennis_ball, teddy_bear, bottle]
+    trials: 1
+    conditions:
+      cartesian:
+        trajectory: [vertical, side, front]
+        speed_cm_s: [11.5, 17.5]
   - name: bumps
     policies: [primitives]
     objects: [wrench]

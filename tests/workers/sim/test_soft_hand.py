@@ -159,3 +159,19 @@ def test_a_phone_touched_at_a_fingertip_needs_the_primitive() -> None:
         assert rec.triggered
         outcomes[name] = rec.held_after_hit
     assert outcomes == {"primitive": True, "in_place": False}
+
+
+def test_a_table_grasp_moves_the_hand_until_the_touch_triggers_it() -> None:
+    from workers.policies.touch_primitives import TouchPolicy
+    from workers.sim.catalog import get_object
+    from workers.sim.soft_hand.scene import SoftHandScene
+    from workers.sim.soft_hand.table import run_table
+
+    policy = TouchPolicy({}, None)
+    policy.reset({})
+    rec = run_table(SoftHandScene(get_object("tennis_ball")), "vertical", 0.115, policy,
+                    np.random.default_rng(0), {"hold_s": 1.0})
+    assert rec.triggered and rec.contact_at_s is not None and rec.decided_at_s is not None
+    assert rec.decided_at_s > rec.contact_at_s + 0.3  # at least the window's 20 samples after a touch
+    with pytest.raises(Exception, match="unknown table trajectory"):
+        run_table(SoftHandScene(get_object("tennis_ball")), "diagonal", 0.1, policy, np.random.default_rng(0))

@@ -1,7 +1,9 @@
 """The ``sim`` backend's entry for soft-hand trials: one handover (or bump) -> an Outcome and its MCAP log.
 
 Condition ``contact`` names the zone (``D1``-``D13``, ``I1``-``I8``, ``P1``-``P8``)
-or a bump (``B1``-``B5``: a tap on the back of a fingertip). Scoring of a handover
+or a bump (``B1``-``B5``: a tap on the back of a fingertip); condition
+``trajectory`` (``vertical``, ``side``, ``front``) with ``speed_cm_s`` makes it a
+table grasp (:mod:`workers.sim.soft_hand.table`). Scoring of a handover
 (seed 000's prehensile scale, read for a handover): 0 the object was not in the
 hand when the person let go; 1-3 it slipped out during the 15 s hold (1 at once,
 3 at the end); 3.5 the hit knocked it out; 4 held through the hold and the hit.
@@ -84,22 +86,33 @@ def run_handover_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | N
     from workers.mcap_log import TrialLog, trial_metadata
 
     contact = spec.condition.get("contact")
-    if contact is None:
-        raise WorkerError(f"trial {spec.key}: a soft-hand trial needs a 'contact' condition",
+    trajectory = spec.condition.get("trajectory")
+    if contact is None and trajectory is None:
+        raise WorkerError(f"trial {spec.key}: a soft-hand trial needs a 'contact' (handover) or "
+                          "'trajectory' (table grasp) condition",
                           hint="add conditions: {cartesian: {contact: [D1, ..., P8]}}")
-    z = zone(str(contact))
-    bump = z.name in BUMPS
     timestep = float(spec.sim.get("timestep_s", 0.002))
     scene = scene_for(spec.object, spec.object_overrides, timestep)
     rng = np.random.default_rng(spec.seed)
     settings = episode_settings(spec)
     policy.reset({"spec": spec, "dt": 1.0 / settings["imu_rate_hz"]})
-    rec = (run_bump if bump else run_handover)(scene, z, policy, rng, settings)
+    bump = False
+    if trajectory is not None:
+        from workers.sim.soft_hand.table import run_table
+
+        speed = float(spec.condition.get("speed_cm_s", 15.0)) / 100.0
+        rec = run_table(scene, str(trajectory), speed, policy, rng, settings)
+        z_name = str(trajectory)
+    else:
+        z = zone(str(contact))
+        bump = z.name in BUMPS
+        rec = (run_bump if bump else run_handover)(scene, z, policy, rng, settings)
+        z_name = z.name
     outcome = score(rec, settings["hold_s"], bump, spec.success)
     logging = spec.logging
     with TrialLog(trial_metadata(spec), enabled=bool(logging.get("enabled", True))) as log:
         if rec.contact_at_s is not None:
-            log.event(rec.contact_at_s, "contact", zone=z.name)
+            log.event(rec.contact_at_s, "contact", zone=z_name)
         if rec.decided_at_s is not None:
             log.event(rec.decided_at_s, "primitive", **{k: v for k, v in rec.decision.items()
                                                        if isinstance(v, (str, float, int))})

@@ -3,7 +3,8 @@
 The object is a free body welded (a soft weld: a human grip, or the Velcro of the
 paper's pole) to a mocap body, the *holder*: the simulated person's hand during
 a handover, the pole during a demonstration. Releasing the object is switching
-that weld off. A floor 1 m below the hand catches what falls.
+that weld off. A floor 1 m below the hand catches what falls; a table (a mocap box,
+parked under the floor in handovers) carries the object in the table-grasp trials.
 """
 
 from __future__ import annotations
@@ -59,6 +60,10 @@ def scene_xml(obj: ObjectSpec, params: SoftHandParams | None = None, timestep: f
     <light pos="0 0 3" dir="0 0 -1"/>
     {hand}
     <body name="holder" mocap="true" pos="0.3 0 0.5"/>
+    <!-- The table of the table-grasp trials (a mocap body, parked under the floor otherwise). -->
+    <body name="table" mocap="true" pos="0 0 -1">
+      <geom name="table" type="box" size="0.25 0.2 0.02" contype="4" conaffinity="3" rgba="0.55 0.42 0.3 1"/>
+    </body>
     <body name="object" pos="0.3 0 0.5">
       <freejoint name="object"/>
       {_object_geom(obj)}
@@ -142,6 +147,10 @@ class SoftHandScene:
     @cached_property
     def holder_mocap(self) -> int:
         return int(self.model.body_mocapid[self._id("body", "holder")])
+
+    @cached_property
+    def table_mocap(self) -> int:
+        return int(self.model.body_mocapid[self._id("body", "table")])
 
     @cached_property
     def grasp_site(self) -> int:
