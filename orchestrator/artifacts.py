@@ -13,6 +13,13 @@ Layout under ``root``::
 Both are written to a temporary name, fsynced and renamed; the sidecar is written
 last and is the commit mark: ``has(key)`` is true only once both are complete, so a
 crash mid-``put`` leaves no artifact that looks finished.
+
+Checkpoints of long training jobs live beside them, keyed by the job::
+
+    checkpoints/<key>/<step>.ckpt    a resumable state (opaque bytes of the trainer)
+    checkpoints/<key>/<step>.json    its sidecar (step, size, sha256), the commit mark
+
+written the same way; the newest complete, intact one is what a re-run resumes from.
 """
 
 from __future__ import annotations
@@ -199,6 +206,54 @@ class ArtifactStore:
         return info
 
 
+    # -- checkpoints of training jobs ---------------------------------------
+    def _checkpoint_dir(self, key: str) -> Path:
+        return self.root / "checkpoints" / self._check_key(key)
+
+    def put_checkpoint(self, key: str, step: int, blob: bytes, *, keep: int = 2) -> None:
+        """Store a resumable state of job ``key`` at ``step`` durably; keep the newest ``keep``."""
+        directory = self._checkpoint_dir(key)
+        directory.mkdir(parents=True, exist_ok=True)
+        name = f"{int(step):012d}"
+        meta = {"step": int(step), "size": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
+                "created": time.time()}  # fmt: skip
+        write_atomic(directory / f"{name}.ckpt", blob)
+        write_atomic(directory / f"{name}.json", (json.dumps(meta, sort_keys=True) + "\n").encode())
+        fsync_dir(directory)
+        for old in self.checkpoint_steps(key)[:-keep] if keep > 0 else ():
+            for suffix in (".json", ".ckpt"):  # sidecar first: a half-deleted one is not complete
+                with contextlib.suppress(FileNotFoundError):
+                    (directory / f"{old:012d}{suffix}").unlink()
+
+    def checkpoint_steps(self, key: str) -> list[int]:
+        """Steps of the job's complete checkpoints, oldest first."""
+        directory = self._checkpoint_dir(key)
+        if not directory.is_dir():
+            return []
+        steps = []
+        for meta in directory.glob("*.json"):
+            if meta.stem.isdigit() and (directory / f"{meta.stem}.ckpt").is_file():
+                steps.append(int(meta.stem))
+        return sorted(steps)
+
+    def latest_checkpoint(self, key: str) -> tuple[int, bytes] | None:
+        """(step, bytes) of the newest intact checkpoint of job ``key``; None without one.
+
+        A checkpoint whose bytes do not match its sidecar (a disk that lied) is skipped
+        for the one before it.
+        """
+        directory = self._checkpoint_dir(key)
+        for step in reversed(self.checkpoint_steps(key)):
+            try:
+                meta = json.loads((directory / f"{step:012d}.json").read_text())
+                blob = (directory / f"{step:012d}.ckpt").read_bytes()
+            except (OSError, ValueError):
+                continue
+            if len(blob) == meta.get("size") and hashlib.sha256(blob).hexdigest() == meta.get("sha256"):
+                return step, blob
+        return None
+
+
 def _sidecar_bytes(info: ArtifactInfo) -> bytes:
     return (json.dumps(info.to_dict(), indent=2, sort_keys=True) + "\n").encode()
 
@@ -275,7 +330,13 @@ def run_jobs_in_process(
                 progress(job, "cached", time.perf_counter() - t0)
             continue
         inputs = {dep: store.get(dep) for dep in job.depends_on}
-        data = run_training_job(job, inputs)
+        session = None
+        if job.kind == "rl":  # checkpoints into the store: a killed `graspcamp train` resumes
+            from orchestrator.training_session import DurableSession
+            from workers.policies.training import rl_job
+
+            session = DurableSession(rl_job(job), store)
+        data = run_training_job(job, inputs, session)
         store.put(
             job.key, data, kind=job.kind, object=job.object, policy_type=job.policy_type,
             campaign=campaign,

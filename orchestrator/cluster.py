@@ -184,3 +184,19 @@ def remote_functions() -> tuple[Any, Any]:
 
 
 _REMOTES: tuple[Any, Any] | None = None
+
+
+def rl_remote() -> Any:
+    """The Ray remote function running one ``rl`` training job (``tasks.train_rl``)."""
+    import ray
+
+    remote_functions()  # registers tasks by value
+    global _RL_REMOTE
+    if _RL_REMOTE is None:
+        from orchestrator import tasks
+
+        _RL_REMOTE = ray.remote(tasks.train_rl)
+    return _RL_REMOTE
+
+
+_RL_REMOTE: Any = None

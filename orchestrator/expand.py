@@ -47,7 +47,11 @@ trained_on) -- or one pooled fit over all training objects -- with params
 ``{"policy_params", "train"}`` and ``depends_on`` the demonstration keys sorted
 by object. A policy trained without demonstrations (RL) gets fit jobs only,
 whose ``train`` also carries the ``objects``, their ``object_overrides`` and
-``sim``. Job keys also hash ``workers.policies.training.TRAINING_CODE_VERSION``,
+``sim``. A policy registered with ``training="rl"`` gets one ``rl`` job, pooled
+over its ``train.objects`` (in spec order), with params ``{"policy_params",
+"objects", "object_overrides", "hyper" (the spec's train.params), "randomization",
+"sim", "seed", "resources"}`` and seed ``train.seed``; its resources are not
+hashed (they change where it runs, not what it learns). Job keys also hash ``workers.policies.training.TRAINING_CODE_VERSION``,
 so changed training code never reuses old artifacts. ``TrialSpec.training_key``
 is the trial's fit key.
 """
@@ -272,7 +276,11 @@ class _Expander:
         self.plan = Plan(spec)
         self.jobs: dict[str, TrainingJob] = {}
         self.fit_keys: dict[tuple[str, str | None], str] = {}
-        self.policy_content = {name: p.model_dump(mode="json") for name, p in spec.policies.items()}
+        # A job's resources change where it runs, not what it learns: they key nothing.
+        self.policy_content = {
+            name: p.model_dump(mode="json", exclude={"train": {"resources"}})
+            for name, p in spec.policies.items()
+        }
         self.success = spec.success.to_trial()
         self.sim = spec.sim.to_trial()
         self.logging = spec.logging.model_dump(mode="json")
@@ -472,6 +480,9 @@ class _Expander:
         memo = (policy, trained_on)
         if memo in self.fit_keys:
             return self.fit_keys[memo]
+        if kind == "rl":
+            self.fit_keys[memo] = self._rl(policy)
+            return self.fit_keys[memo]
         entry = self.spec.policies[policy]
         train = self._train_section(policy)
         objects = (
@@ -501,4 +512,28 @@ class _Expander:
             train["seed"],
         )
         self.fit_keys[memo] = key
+        return key
+
+    def _rl(self, policy: str) -> str:
+        """The one ``rl`` job of a policy trained by reinforcement learning (pooled objects)."""
+        entry = self.spec.policies[policy]
+        train = self._train_section(policy)
+        resources = entry.train.resources if entry.train is not None else None
+        objects = list(self.plan.training_objects(policy))  # spec order: the env's object list
+        params = {
+            "policy_params": dict(entry.params),
+            "objects": objects,
+            "object_overrides": {o: self.spec.objects[o].overrides() for o in objects},
+            "hyper": train["params"],
+            "randomization": train["randomization"],
+            "sim": self.sim,
+            "seed": train["seed"],
+        }
+        content = {"kind": "rl", "policy_type": entry.type, "params": params, "code": TRAINING_CODE_VERSION}
+        key = _digest(content).hex()[:KEY_HEX]
+        if key not in self.jobs:
+            # The job's seed is the spec's train.seed itself: sweeps name it ("seed=1") and
+            # RL libraries seed NumPy's legacy generator, which takes 32 bits at most.
+            job_params = {**params, "resources": resources.model_dump(mode="json") if resources else {}}
+            self.jobs[key] = TrainingJob(key, "rl", None, entry.type, job_params, (), int(train["seed"]))
         return key

@@ -36,7 +36,11 @@ class Progress:
     Attributes:
         rate: trials finished (done or errored) per second, over the last seconds.
         eta_s: remaining / rate, None while the rate is unknown.
-        note: why something waits (a station not ready, no node offering it).
+        training: one dict per reinforcement-learning job (``orchestrator.job_curves.
+            training_progress``: job, policy, state, timesteps, total_timesteps,
+            mean_return, success_rate, steps_per_s, eta_s, error).
+        training_states: training jobs of every kind per state (``{"done": 3, ...}``).
+        note: why something waits (a station not ready, no node offering it, a GPU).
     """
 
     campaign: str
@@ -51,7 +55,8 @@ class Progress:
     eta_s: float | None
     elapsed_s: float
     policies: tuple[PolicyProgress, ...] = field(default_factory=tuple)
-    training: dict[str, int] = field(default_factory=dict)
+    training: tuple[dict[str, Any], ...] = field(default_factory=tuple)
+    training_states: dict[str, int] = field(default_factory=dict)
     note: str | None = None
 
     def to_dict(self) -> dict[str, Any]:
@@ -59,6 +64,7 @@ class Progress:
         d["policies"] = [
             {**asdict(p), "success_rate": p.success_rate} for p in self.policies
         ]
+        d["training"] = [dict(t) for t in self.training]
         return d
 
 
@@ -87,9 +93,11 @@ def snapshot(store: Store, campaign: str, meter: RateMeter) -> Progress:
     finished = c["done"] + c["errored"]
     rate = meter.update(finished)
     remaining = c["pending"] + c["running"]
-    training: dict[str, int] = {}
+    from orchestrator.job_curves import training_progress
+
+    states: dict[str, int] = {}
     for job in store.jobs(campaign):
-        training[job["state"]] = training.get(job["state"], 0) + 1
+        states[job["state"]] = states.get(job["state"], 0) + 1
     return Progress(
         campaign=campaign,
         state=record.state,
@@ -103,6 +111,7 @@ def snapshot(store: Store, campaign: str, meter: RateMeter) -> Progress:
         eta_s=remaining / rate if rate > 0 else None,
         elapsed_s=time.monotonic() - meter.started,
         policies=tuple(PolicyProgress(**p) for p in store.policy_stats(campaign)),
-        training=training,
+        training=tuple(training_progress(store, campaign)),
+        training_states=states,
         note=record.note,
     )

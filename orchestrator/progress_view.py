@@ -49,9 +49,12 @@ def render(snapshot: Mapping[str, Any]) -> RenderableType:
         f"elapsed {_duration(snapshot.get('elapsed_s'))}",
     )  # fmt: skip
     parts: list[RenderableType] = [bar, stats]
-    training = snapshot.get("training") or {}
-    if training and any(k != "done" for k in training):
-        parts.append(Text("training jobs: " + ", ".join(f"{n} {k}" for k, n in sorted(training.items()))))
+    states = snapshot.get("training_states") or {}
+    if states and any(k != "done" for k in states):
+        parts.append(Text("training jobs: " + ", ".join(f"{n} {k}" for k, n in sorted(states.items()))))
+    jobs = [j for j in snapshot.get("training") or [] if j.get("state") != "done"]
+    if jobs:
+        parts.append(_training_table(jobs))
     policies = snapshot.get("policies") or []
     if policies:
         table = Table(box=None, padding=(0, 2), show_edge=False)
@@ -68,6 +71,27 @@ def render(snapshot: Mapping[str, Any]) -> RenderableType:
     if snapshot.get("note"):
         parts.append(Text(f"waiting: {snapshot['note']}", style="yellow"))
     return Group(*parts)
+
+
+def _number(value: Any, fmt: str) -> str:
+    return "-" if value is None else format(value, fmt)
+
+
+def _training_table(jobs: list[Mapping[str, Any]]) -> Table:
+    """Unfinished rl jobs: timesteps done/total, mean return, success, steps/s, ETA."""
+    table = Table(box=None, padding=(0, 2), show_edge=False)
+    for col in ("training", "state", "timesteps", "return", "success", "steps/s", "ETA"):
+        table.add_column(col, justify="left" if col in ("training", "state") else "right")
+    for j in jobs:
+        total = j.get("total_timesteps")
+        rate = j.get("success_rate")
+        table.add_row(
+            str(j.get("policy")), str(j.get("state")),
+            f"{j.get('timesteps', 0):,}/{total:,}" if total else f"{j.get('timesteps', 0):,}",
+            _number(j.get("mean_return"), ".2f"), "-" if rate is None else f"{100 * rate:.0f}%",
+            _number(j.get("steps_per_s"), ",.0f"), _duration(j.get("eta_s")),
+        )  # fmt: skip
+    return table
 
 
 class LiveView:

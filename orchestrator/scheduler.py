@@ -10,7 +10,9 @@ trials from the store and keeps a bounded window of Ray tasks in flight:
   after their MCAP files are durable (``orchestrator.recording``);
 - training jobs run as Ray tasks in dependency order; their artifacts go to the
   ``ArtifactStore`` and are ``ray.put`` once; trials that need an artifact wait
-  for it, the others start at once;
+  for it, the others start at once; reinforcement-learning jobs run with their
+  spec's resources and checkpoint through a sink actor (``orchestrator.rl_jobs``),
+  and a graceful stop asks them to checkpoint and return;
 - station trials ask Ray for ``{"station:<name>": 1}`` (and no CPU), one at a
   time, only while ``workers.stations.station_ready(name)`` says the station is
   ready; an interrupted station trial is re-queued without counting an attempt;
@@ -43,6 +45,7 @@ from orchestrator.cluster import connect_ray, remote_functions
 from orchestrator.errors import GraspcampError
 from orchestrator.progress import RateMeter, snapshot
 from orchestrator.recording import persist_logs, remove_stale_temp_files
+from orchestrator.rl_jobs import RLJobs
 from orchestrator.stations_gate import StationGate, station_resource
 from orchestrator.training_graph import Failure, TrainingGraph
 
@@ -150,7 +153,9 @@ def run_campaign(
     a local instance). ``on_progress`` is called from this thread about twice a
     second with ``Progress.to_dict()`` (keys: campaign, state, total, pending,
     running, done, errored, cancelled, rate, eta_s, elapsed_s, policies [policy,
-    total, done, successes, errored, success_rate], training {state: n}, note);
+    total, done, successes, errored, success_rate], training [one dict per rl job:
+    job, policy, state, timesteps, total_timesteps, mean_return, steps_per_s,
+    eta_s...], training_states {state: n}, note);
     the same dict the service streams and ``orchestrator.progress_view`` draws.
 
     Raises:
@@ -208,6 +213,9 @@ class _CampaignRun:
         self.gate = StationGate(self.ray)
         self.specs: dict[str, PendingTrial] = {}
         self.training = TrainingGraph(ray, store, name, self.artifacts, retries=self.retries)
+        self.rl = RLJobs(ray, store, self.artifacts)
+        self.cluster: dict[str, float] = {}
+        self._stops_sent = False
         self.results: list[TrialResult] = []
         self.final_errors: list[TrialResult] = []
         self.dispatched: list[str] = []
@@ -273,6 +281,9 @@ class _CampaignRun:
                 stopping = self.stop is not None and self.stop.is_set()
                 if not stopping:
                     self._fill()
+                elif not self._stops_sent:  # training jobs checkpoint and return early
+                    self._stops_sent = True
+                    self.rl.request_stop(t.job.key for t in self.inflight.values() if t.job is not None)
                 if not self.inflight:
                     self._commit(force=True)
                     if stopping or not self._has_work():
@@ -300,6 +311,7 @@ class _CampaignRun:
             if state != "cancelled":
                 self.store.set_campaign_state(self.name, state)
             self._progress(time.monotonic(), force=True)
+            self.rl.close()
         elapsed = time.monotonic() - t0
         self.store.add_event(self.name, state, f"run ended: {state}, {self.recorded} recorded")
         return RunSummary(
@@ -320,6 +332,8 @@ class _CampaignRun:
             if record is None or record.state == "cancelled":
                 self.cancelled = True
             self._refresh_cpus()
+            if self.rl.waiting:  # a node with the missing resource may have joined
+                self._submit_ready_jobs()
         if now - self._last["beat"] >= HEARTBEAT_S:
             self._last["beat"] = now
             self.store.heartbeat(self.name, self.runner)
@@ -331,6 +345,7 @@ class _CampaignRun:
             log.debug("cluster_resources failed", exc_info=True)
             return
         self.cpus = max(1.0, float(resources.get("CPU", 1.0)))
+        self.cluster = dict(resources)
         self._drop_orphaned_station_tasks(resources)
 
     def _drop_orphaned_station_tasks(self, resources: dict[str, float]) -> None:
@@ -388,6 +403,7 @@ class _CampaignRun:
                 self._submit_trials([q.popleft()], station)
             else:
                 notes.append(f"station {station}: {reason}")
+        notes += sorted(set(self.rl.waiting.values()))
         self.gate.publish(self.store, self.name, notes)
 
     def _submit_trials(self, batch: list[PendingTrial], station: str | None) -> None:
@@ -405,9 +421,14 @@ class _CampaignRun:
     def _submit_ready_jobs(self) -> None:
         self._lose(self.training.unreachable())
         for job, deps in self.training.startable():
-            ref = self.train_remote.options(num_cpus=1, max_retries=RAY_MAX_RETRIES).remote(
-                job, list(job.depends_on), *deps
-            )
+            if job.kind == "rl":
+                ref = self.rl.submit(job, self.cluster)
+                if ref is None:
+                    continue  # waits for a resource the cluster lacks (rl.waiting says which)
+            else:
+                ref = self.train_remote.options(num_cpus=1, max_retries=RAY_MAX_RETRIES).remote(
+                    job, list(job.depends_on), *deps
+                )
             self.inflight[ref] = _Task("job", job=job, submitted=time.monotonic())
             self.training.started(job)
 
@@ -427,7 +448,10 @@ class _CampaignRun:
             self._task_failed(task, e)
             return
         if task.kind == "job" and task.job is not None:
-            self._route(self.training.finished(task.job, ref, value))
+            if task.job.kind == "rl":
+                self._rl_finished(task.job, value)
+            else:
+                self._route(self.training.finished(task.job, ref, value))
             self._submit_ready_jobs()
             return
         results: list[TrialResult] = pickle.loads(value)  # our own worker's bytes (tasks.run_batch)
@@ -440,6 +464,15 @@ class _CampaignRun:
             if r.status == "interrupted" and task.station:
                 self.gate.lost(task.station, r.error or "station lost")
         self.results.extend(results)
+
+    def _rl_finished(self, job: TrainingJob, value: tuple[str, bytes | None, str, str]) -> None:
+        status, data, message, trace = value
+        if status == "done" and data is not None:
+            self._route(self.training.finished(job, None, data))
+        elif status == "stopped":
+            self.training.abandoned(job)
+        else:
+            self._lose(self.training.failed(job, message, trace))
 
     def _task_failed(self, task: _Task, error: Exception) -> None:
         import traceback as tb

@@ -147,7 +147,10 @@ class Service:
         Args:
             order: the queue's start order, when the caller has it already.
         """
+        from orchestrator.job_curves import training_progress
+
         out = self.store.counts(record.name)
+        out["training"] = training_progress(self.store, record.name)
         out.update(
             state=record.state, owner=record.owner, priority=record.priority, note=record.note,
             spec_hash=record.spec_hash, created_at=record.created_at, started_at=record.started_at,

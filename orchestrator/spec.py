@@ -205,6 +205,16 @@ class Randomization(_Model):
         return self.model_dump(mode="json", exclude_unset=True)
 
 
+class Resources(_Model):
+    """What one training job asks the cluster for (Ray task resources)."""
+
+    cpus: Annotated[int, Strict(), Field(ge=1, le=1024)] = 1
+    """CPU cores: the job's Ray CPUs and its torch threads."""
+    gpus: Annotated[float, Strict(), Field(ge=0, le=64)] = 0.0
+    """GPUs (fractions share one); a job asking for more than the cluster has waits, with the
+    reason in ``graspcamp status``."""
+
+
 class Training(_Model):
     """How a trainable policy is trained; its fit is cached by content, so campaigns share it."""
 
@@ -223,6 +233,8 @@ class Training(_Model):
     """Training hyperparameters passed to the fit (e.g. RL timesteps)."""
     seed: Seed = 0
     """Training seed; part of the artifact's content key."""
+    resources: Resources = Resources()
+    """Cluster resources of each training job (reinforcement learning); not part of the key."""
 
 
 class PolicyEntry(_Model):

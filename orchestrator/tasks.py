@@ -52,3 +52,29 @@ def train(job: TrainingJob, dependency_keys: Sequence[str], *inputs: bytes) -> b
     from workers.trial import run_training_job
 
     return run_training_job(job, dict(zip(dependency_keys, inputs, strict=True)))
+
+
+def train_rl(job: TrainingJob, sink: object) -> tuple[str, bytes | None, str, str]:
+    """Run one ``rl`` job with a session talking to the scheduler's sink actor.
+
+    Returns ``(status, artifact, error, traceback)``: ``("done", bytes, "", "")``;
+    ``("stopped", None, "", "")`` when the run asked the trainer to stop early (its
+    checkpoint is durable; the artifact would be unfinished); ``("errored", None,
+    message, traceback)`` for a trainer's own failure (NaN, a bad hyper-parameter).
+    A dead worker is not caught here: Ray retries the task, which resumes.
+    """
+    import traceback as tb
+
+    from workers.policies.training import rl_job
+    from workers.training.remote_session import RemoteSession
+    from workers.trial import run_training_job
+
+    session = RemoteSession(rl_job(job), sink)
+    try:
+        data = run_training_job(job, {}, session)
+        session.flush()
+    except Exception as e:
+        return "errored", None, f"{type(e).__name__}: {e}", tb.format_exc()
+    if session.stop_requested():
+        return "stopped", None, "", ""
+    return "done", data, "", ""

@@ -103,12 +103,16 @@ class TrainingGraph:
         self.store.set_job_state(job.key, "pending")
 
     def finished(self, job: TrainingJob, ref: Any, data: bytes) -> list[PendingTrial]:
-        """Store the artifact durably; returns the trials that may run now."""
+        """Store the artifact durably; returns the trials that may run now.
+
+        ``ref``: the task's output when it is ``data`` itself (else None: put on demand).
+        """
         self.artifacts.put(
             job.key, data, kind=job.kind, object=job.object, policy_type=job.policy_type,
             campaign=self.campaign,
         )  # fmt: skip
-        self.refs[job.key] = ref  # the task's output already lives in the object store
+        if ref is not None:  # the task's output already lives in the object store
+            self.refs[job.key] = ref
         self.running.discard(job.key)
         self.jobs.pop(job.key, None)
         self.store.set_job_state(job.key, "done")

@@ -148,7 +148,7 @@ class TrainingJob:
     """A node of the campaign graph that produces an artifact (demonstrations, a fit).
 
     Attributes:
-        kind: ``demonstrations`` or ``fit``.
+        kind: ``demonstrations``, ``fit`` or ``rl`` (reinforcement learning).
         object: the object demonstrated on / trained on (None when pooled).
         policy_type: for ``fit``, the registered policy id.
         params: job parameters (demonstration count and source, policy params...).
@@ -241,11 +241,14 @@ def run_trials(
     ]
 
 
-def run_training_job(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:
-    """Run one training job; ``inputs`` maps each ``depends_on`` key to its artifact."""
+def run_training_job(job: TrainingJob, inputs: Mapping[str, bytes], session: Any = None) -> bytes:
+    """Run one training job; ``inputs`` maps each ``depends_on`` key to its artifact.
+
+    ``session``: an ``rl`` job's :class:`~workers.training.rl.TrainingSession`.
+    """
     from workers.policies.training import run_job
 
-    result: bytes = run_job(job, inputs)
+    result: bytes = run_job(job, inputs, session)
     return result
 
 

@@ -30,7 +30,7 @@ TrialKey = Annotated[str, typer.Argument(help="Trial key (or a unique prefix).",
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No live view.")]
 Report = Annotated[bool, typer.Option("--report/--no-report", help="Write the report at the end.")]
 STALE_RUNNER_S = 30.0  # no heartbeat for this long (the scheduler beats every 5 s): the runner died
-STATUS_KEYS = ("campaign", "total", "pending", "running", "done", "errored", "cancelled")
+STATUS_KEYS = ("campaign", "total", "pending", "running", "done", "errored", "cancelled", "training")
 
 
 def _echo(message: str) -> None:
@@ -192,12 +192,17 @@ def status(
         got = remote.status(url, campaign)
         rows = got if isinstance(got, list) else [got]
     else:
+        from orchestrator.job_curves import training_progress
+
         with _open_store() as store:
             names = [store.campaign(campaign).name] if campaign else [c.name for c in store.campaigns()]
             rows = []
             for n in names:
                 record = store.campaign(n)
-                rows.append({**store.counts(n), "state": _shown_state(record), "note": record.note})
+                rows.append({
+                    **store.counts(n), "state": _shown_state(record), "note": record.note,
+                    "training": training_progress(store, n),
+                })  # fmt: skip
     if fmt == "json":
         out = [{k: r.get(k) for k in STATUS_KEYS} for r in rows]
         typer.echo(json.dumps(out[0] if campaign else out, indent=2))

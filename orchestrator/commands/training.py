@@ -31,6 +31,10 @@ def training_jobs_of(spec_path: Path) -> tuple[str, list[TrainingJob]]:
 def _job_label(job: TrainingJob) -> str:
     if job.kind == "demonstrations":
         return f"demonstrations {job.object} ({job.params.get('source', 'haptic')}, n={job.params.get('count')})"
+    if job.kind == "rl":
+        hyper = job.params.get("hyper") or {}
+        objects = ", ".join(job.params.get("objects") or ())
+        return f"rl {job.policy_type} on {objects} ({hyper.get('total_timesteps', '?')} steps, seed {job.seed})"
     target = job.object if job.object is not None else "pooled"
     return f"fit {job.policy_type} on {target}"
 
@@ -40,7 +44,7 @@ def train(
     spec: Annotated[Path, typer.Argument(help="Campaign YAML file.", show_default=False)],
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the jobs; run nothing.")] = False,
 ) -> None:
-    """Run a campaign's training jobs (demonstrations, fits) in this process.
+    """Run a campaign's training jobs (demonstrations, fits, rl) in this process.
 
     Artifacts already in the store are reused, never recomputed.
     """

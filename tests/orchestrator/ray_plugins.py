@@ -9,6 +9,11 @@ orchestration tests control trial duration and failure without MuJoCo:
 - ``test-raise-v1``: a policy whose construction raises (the trial errors);
 - backend ``test-logged``: sleeps ``policy_params["sleep_s"]`` and writes a real
   MCAP log through ``workers.mcap_log.TrialLog``;
+- ``test-rl-v1``: a policy trained by "reinforcement learning" (``training="rl"``)
+  whose trainer counts timesteps in ``checkpoint_every`` slices of ``slice_s``
+  seconds through the real session: it logs ``mean_return`` (NaN from step
+  ``nan_at`` on), checkpoints each slice, writes its pid to ``pid_file`` when
+  given, and its artifact records where it resumed from;
 - the ``station`` backend is wrapped: a trial whose ``policy_params`` hold
   ``test_station_s`` stands in for a robot (sleeps that long; with
   ``test_lose_once`` naming a file that does not exist yet, it creates it and
@@ -36,6 +41,7 @@ def register() -> None:
 
     POLICIES.register("test-sleep-v1", "tests.orchestrator.ray_plugins:SleepPolicy", training=None)
     POLICIES.register("test-raise-v1", "tests.orchestrator.ray_plugins:raising_policy", training=None)
+    POLICIES.register("test-rl-v1", "tests.orchestrator.ray_plugins:ToyRL", training="rl")
     BACKENDS.register("test-logged", "tests.orchestrator.ray_plugins:run_logged_trial")
     BACKENDS.register("station", "tests.orchestrator.ray_plugins:run_station_or_test_trial")
 
@@ -59,6 +65,42 @@ class SleepPolicy:
 
     def act(self, observation: Mapping[str, Any]) -> None:
         return None
+
+
+class ToyRL:
+    """``test-rl-v1`` (see the module docstring); as a policy it holds its artifact."""
+
+    def __init__(self, params: Mapping[str, Any], artifact: bytes | None) -> None:
+        self.trained = json.loads(artifact or b"null")
+        if not self.trained:
+            raise RuntimeError("test-rl-v1 built without its artifact")
+
+    def reset(self, context: Mapping[str, Any]) -> None:
+        return None
+
+    def act(self, observation: Mapping[str, Any]) -> None:
+        return None
+
+    @staticmethod
+    def train_rl(session: Any) -> bytes:
+        import math
+        import os
+
+        job = session.job
+        h = job.hyper
+        total, every = int(h["total_timesteps"]), int(h["checkpoint_every"])
+        if h.get("pid_file"):
+            Path(h["pid_file"]).write_text(str(os.getpid()))
+        step = json.loads(session.resume.blob)["step"] if session.resume is not None else 0
+        resumed_from = step
+        while step < total and not session.stop_requested():
+            time.sleep(float(h.get("slice_s", 0.0)))
+            step = min(total, step + every)
+            nan_at = h.get("nan_at")
+            value = math.nan if nan_at is not None and step >= nan_at else step / total + job.seed
+            session.log(step, {"mean_return": value, "success_rate": step / total})
+            session.checkpoint(step, json.dumps({"step": step}).encode())
+        return json.dumps({"steps": step, "resumed_from": resumed_from, "seed": job.seed}).encode()
 
 
 def raising_policy(params: Mapping[str, Any], artifact: bytes | None) -> Any:

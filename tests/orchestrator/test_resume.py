@@ -152,7 +152,7 @@ def test_status_json_has_exactly_the_documented_keys(
     assert cli("status", "stat", "--format", "json") == 0
     data = json.loads(capsys.readouterr().out)
     assert data == {"campaign": "stat", "total": 12, "pending": 0, "running": 0, "done": 12,
-                    "errored": 0, "cancelled": 0}  # fmt: skip
+                    "errored": 0, "cancelled": 0, "training": []}  # fmt: skip
     assert cli("status", "--format", "json") == 0
     assert [d["campaign"] for d in json.loads(capsys.readouterr().out)] == ["stat"]
     assert cli("status", "stta") == 2

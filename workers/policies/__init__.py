@@ -11,6 +11,9 @@ the implementation):
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
   object) or ``"pooled"`` (one fit over every training object's demonstrations).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
+- ``training="rl"``: one reinforcement-learning job per policy (pooled over its
+  ``train.objects``); the factory has ``train_rl(session) -> bytes`` (see
+  ``workers.training.rl``).
 - ``implemented``: False for ids declared for the sketched campaigns of seeds
   001-004 whose workloads are not built yet; running them fails clearly.
 """
@@ -54,6 +57,10 @@ POLICIES.register(
 POLICIES.register(
     "impedance-strong-v1", "workers.policies.impedance:strong", training="pooled", demonstrations="haptic"
 )
+
+
+# Trained by reinforcement learning (workers.training): PPO on the grasping env.
+POLICIES.register("ppo-grasp-v1", "workers.policies.ppo_grasp:PPOGrasp", training="rl")
 
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:

@@ -7,7 +7,15 @@ neither MuJoCo nor the env module (``gymnasium.make`` imports them).
 
 from __future__ import annotations
 
+import os
+import sys
+
 ENV_ID = "graspcamp/ProduceGrasp-v0"
+
+if sys.platform.startswith("linux") and not os.environ.get("MUJOCO_GL") and not os.environ.get("DISPLAY"):
+    # Headless: MuJoCo's default (GLFW) cannot render; EGL can (GPU or Mesa). MuJoCo reads
+    # this once, at import, and still imports without any GL: only a frame would fail.
+    os.environ["MUJOCO_GL"] = "egl"
 
 
 def register_envs() -> None:

@@ -38,6 +38,7 @@ from workers.sim.hands import Hand
 from workers.sim.monitor import TrialMonitor
 from workers.sim.plan import PlanOptions, PrehensilePlan, make_plan
 from workers.sim.randomize import Draw, Randomization
+from workers.sim.render import RENDER_MODES, FrameRenderer
 from workers.sim.rewards import REWARDS, RewardFn
 from workers.sim.scene import (
     CONTACT_SLOTS,
@@ -85,7 +86,7 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
         hand: the hand (the ReFlex-like one by default).
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
+    metadata: dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 50}  # noqa: RUF012
 
     def __init__(
         self,
@@ -105,8 +106,11 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
         scene_config: SceneConfig | None = None,
         render_mode: str | None = None,
     ) -> None:
-        if render_mode is not None:
-            raise WorkerError(f"render_mode {render_mode!r} is not supported", hint="log to MCAP instead")
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise WorkerError(
+                f"render_mode {render_mode!r} is not supported", hint="one of " + ", ".join(RENDER_MODES)
+            )
+        self.render_mode = render_mode
         timestep = float(timestep_s)
         n_sub = round(1.0 / (control_hz * timestep)) if control_hz > 0 and timestep > 0 else 0
         if n_sub < 1 or not (0 < timestep <= 0.05) or duration_s <= 0:
@@ -168,6 +172,21 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
         )
         self.steps = 0
         self._expected_time = 0.0
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
+        self._frames: FrameRenderer | None = None
+
+    def render(self) -> np.ndarray | None:
+        """A frame in the env's ``render_mode`` (None without one, or for ``human``)."""
+        if self.render_mode is None:
+            return None
+        if self._frames is None:
+            self._frames = FrameRenderer(self.model, self.render_mode)
+        return self._frames.render(self.data)
+
+    def close(self) -> None:
+        if self._frames is not None:
+            self._frames.close()
+            self._frames = None
 
     # ------------------------------------------------------------------ wiring
 

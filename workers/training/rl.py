@@ -13,6 +13,7 @@ trainer never knows whether it runs on a laptop or a lab's cluster.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
@@ -34,6 +35,8 @@ class RLJob:
         sim: simulation settings (``duration_s``, ``timestep``...).
         seed: the training seed; the same job and seed give the same artifact.
         cpus: CPU threads the job may use (torch's intra-op threads).
+        object_overrides: catalog field overrides per training object (the campaign's).
+        gpus: GPUs the runner reserved for the job (0: train on the CPU).
     """
 
     key: str
@@ -45,6 +48,8 @@ class RLJob:
     sim: Mapping[str, Any] = field(default_factory=dict)
     seed: int = 0
     cpus: int = 1
+    object_overrides: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    gpus: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -78,6 +83,20 @@ class TrainingSession(Protocol):
     def stop_requested(self) -> bool:
         """True once the runner wants the trainer to checkpoint and return early."""
         ...
+
+
+class TrainingDiverged(ValueError):
+    """A curve point holds a NaN or an infinity: the job is errored with this reason."""
+
+
+def check_finite(job: RLJob, step: int, metrics: Mapping[str, float]) -> None:
+    """Raise :class:`TrainingDiverged` naming the first non-finite metric of a curve point."""
+    for name, value in metrics.items():
+        if not math.isfinite(float(value)):
+            raise TrainingDiverged(
+                f"training job {job.key} ({job.policy_type}) diverged: {name} is {float(value)} "
+                f"at step {step}"
+            )
 
 
 class LocalSession:
@@ -114,4 +133,4 @@ class LocalSession:
         return self.checkpoints[-1] if self.checkpoints else None
 
 
-__all__ = ["Checkpoint", "LocalSession", "RLJob", "TrainingSession"]
+__all__ = ["Checkpoint", "LocalSession", "RLJob", "TrainingDiverged", "TrainingSession", "check_finite"]

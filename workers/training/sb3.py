@@ -30,7 +30,7 @@ from workers.training.rl import TrainingSession
 EnvFactory = Callable[[int], Any]
 """``make_env(rank) -> gymnasium.Env``: the env of vector slot ``rank`` (seeded by the caller)."""
 
-_TRAINER_KEYS = {"total_timesteps", "n_envs", "checkpoint_every", "stop", "eval_episodes"}
+_TRAINER_KEYS = {"total_timesteps", "n_envs", "checkpoint_every", "stop", "eval_episodes", "eval_every", "success"}
 
 
 def algorithm_kwargs(hyper: Mapping[str, Any]) -> dict[str, Any]:

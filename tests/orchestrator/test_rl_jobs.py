@@ -1,0 +1,223 @@
+"""Reinforcement-learning jobs as campaign work: expansion, Ray tasks, durable checkpoints, resume."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from orchestrator.artifacts import ArtifactStore
+from orchestrator.expand import expand
+from orchestrator.job_curves import curve, training_progress
+from orchestrator.prepare import prepare_campaign
+from orchestrator.scheduler import StopSignal, run_campaign
+from orchestrator.spec import load_text
+from orchestrator.store import Store
+from workers.mcap_log import read_summary
+
+pytestmark = pytest.mark.usefixtures("ray_local")
+
+TOY = """\
+name: {name}
+seed: 5
+backend: "null"
+objects: [navel_orange, plum_tomato]
+policies:
+  toy:
+    type: test-rl-v1
+    train:
+      objects: [plum_tomato, navel_orange]
+      params: {params}
+      seed: {seed}
+      resources: {resources}
+  calm: {{type: noop-v1}}
+blocks:
+  - name: main
+    policies: [toy, calm]
+    trials: 3
+retries: {retries}
+"""
+
+
+def toy_spec(tmp_path: Path, name: str, *, params: dict[str, Any], seed: int = 0,
+             resources: str = "{cpus: 1}", retries: int = 0) -> Path:  # fmt: skip
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(
+        TOY.format(name=name, params=json.dumps(params), seed=seed, resources=resources, retries=retries)
+    )
+    return path
+
+
+def artifacts(home: Path) -> ArtifactStore:
+    return ArtifactStore(home / "artifacts")
+
+
+def test_an_rl_policy_gets_one_pooled_job_keyed_by_what_it_learns(tmp_path: Path) -> None:
+    path = toy_spec(tmp_path, "keys", params={"total_timesteps": 100, "checkpoint_every": 50})
+    text = path.read_text()
+    expansion = expand(load_text(text))
+    [job] = expansion.jobs
+    assert (job.kind, job.policy_type, job.object, job.seed) == ("rl", "test-rl-v1", None, 0)
+    assert job.params["objects"] == ["plum_tomato", "navel_orange"]  # spec order
+    assert job.params["hyper"] == {"total_timesteps": 100, "checkpoint_every": 50}
+    assert job.params["resources"] == {"cpus": 1, "gpus": 0.0}
+    toy = [t for t in expansion.trials if t.policy == "toy"]
+    assert len(toy) == 6 and {t.training_key for t in toy} == {job.key}
+    # resources change where a job runs, not what it learns: same job key, same trial keys
+    more = expand(load_text(text.replace("resources: {cpus: 1}", "resources: {cpus: 2}")))
+    assert more.jobs[0].key == job.key and [t.key for t in more.trials] == [t.key for t in expansion.trials]
+    assert more.jobs[0].params["resources"]["cpus"] == 2
+    # the training seed is the job's seed, and part of its key
+    other = expand(load_text(text.replace("seed: 0\n", "seed: 4\n")))
+    assert other.jobs[0].seed == 4 and other.jobs[0].key != job.key
+
+
+def test_rl_job_runs_on_ray_then_its_trials_checkpoints_and_curve_are_stored(
+    graspcamp_home: Path, tmp_path: Path
+) -> None:
+    path = toy_spec(tmp_path, "toy", params={"total_timesteps": 400, "checkpoint_every": 100}, seed=2)
+    with Store() as store:
+        prepare_campaign(store, path)
+        snapshots: list[dict[str, Any]] = []
+        summary = run_campaign(store, "toy", on_progress=snapshots.append)
+        assert summary.state == "done" and store.counts("toy")["done"] == 12
+        [job] = store.jobs("toy")
+        assert (job["kind"], job["state"]) == ("rl", "done")
+        points = curve(store, job["key"])
+        assert [p["step"] for p in points] == [100, 200, 300, 400]
+        assert points[-1]["mean_return"] == pytest.approx(1.0 + 2)  # step/total + seed
+        [progress] = training_progress(store, "toy")
+        assert progress["policy"] == "toy" and progress["timesteps"] == progress["total_timesteps"] == 400
+        assert snapshots[-1]["training"][0]["state"] == "done"
+    store_ = artifacts(graspcamp_home)
+    assert json.loads(store_.get(job["key"])) == {"steps": 400, "resumed_from": 0, "seed": 2}
+    assert store_.checkpoint_steps(job["key"]) == [300, 400]  # the newest two are kept
+
+
+def test_a_rerun_resumes_from_the_last_checkpoint_not_from_zero(graspcamp_home: Path, tmp_path: Path) -> None:
+    path = toy_spec(tmp_path, "again", params={"total_timesteps": 500, "checkpoint_every": 100})
+    with Store() as store:
+        prepare_campaign(store, path)
+        key = store.jobs("again")[0]["key"]
+    # what a killed attempt leaves: a durable checkpoint at step 300
+    artifacts(graspcamp_home).put_checkpoint(key, 300, json.dumps({"step": 300}).encode())
+    with Store() as store:
+        assert run_campaign(store, "again").state == "done"
+        assert [p["step"] for p in curve(store, key)] == [400, 500]
+    assert json.loads(artifacts(graspcamp_home).get(key))["resumed_from"] == 300
+
+
+def test_nan_return_errors_the_job_and_its_trials_say_why(graspcamp_home: Path, tmp_path: Path) -> None:
+    path = toy_spec(tmp_path, "nan", params={"total_timesteps": 400, "checkpoint_every": 100, "nan_at": 200})
+    with Store() as store:
+        prepare_campaign(store, path)
+        assert run_campaign(store, "nan").state == "done"
+        [job] = store.jobs("nan")
+        assert job["state"] == "errored" and "diverged: mean_return is nan at step 200" in job["error"]
+        rows = store.trial_rows("nan")
+        toy = [r for r in rows if r["policy"] == "toy"]
+        assert {r["state"] for r in toy} == {"errored"}
+        assert all("diverged" in (store.trial(r["key"])["error"] or "") for r in toy)
+        assert {r["state"] for r in rows if r["policy"] == "calm"} == {"done"}  # the others went on
+        [progress] = training_progress(store, "nan")
+        assert progress["state"] == "errored" and "diverged" in progress["error"]
+
+
+def test_a_job_asking_for_a_gpu_the_cluster_lacks_waits_with_the_reason(
+    graspcamp_home: Path, tmp_path: Path
+) -> None:
+    path = toy_spec(tmp_path, "gpu", params={"total_timesteps": 100, "checkpoint_every": 100},
+                    resources="{cpus: 1, gpus: 1}")  # fmt: skip
+    with Store() as store:
+        prepare_campaign(store, path)
+        stop = StopSignal()
+        thread = threading.Thread(target=run_campaign, args=(store, "gpu"), kwargs={"stop": stop})
+        thread.start()
+        try:
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                note = store.campaign("gpu").note or ""
+                if "needs 1 GPU(s); the cluster has 0" in note and store.counts("gpu")["done"] == 6:
+                    break
+                time.sleep(0.1)
+            assert "needs 1 GPU(s); the cluster has 0" in (store.campaign("gpu").note or "")
+            assert store.jobs("gpu")[0]["state"] == "waiting"
+            assert store.counts("gpu")["done"] == 6  # trials that need no artifact went on
+        finally:
+            stop.set()
+            thread.join(60)
+        assert store.counts("gpu")["pending"] == 6
+
+
+def test_worker_killed_mid_training_is_retried_and_resumes(graspcamp_home: Path, tmp_path: Path) -> None:
+    pid_file = tmp_path / "pid"
+    params = {"total_timesteps": 1000, "checkpoint_every": 100, "slice_s": 0.15, "pid_file": str(pid_file)}
+    path = toy_spec(tmp_path, "kill", params=params)
+    with Store() as store:
+        prepare_campaign(store, path)
+        key = store.jobs("kill")[0]["key"]
+    store_ = artifacts(graspcamp_home)
+    result: dict[str, Any] = {}
+
+    def run() -> None:
+        with Store() as s:
+            result["summary"] = run_campaign(s, "kill")
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and len(store_.checkpoint_steps(key)) < 2:
+        time.sleep(0.02)
+    steps = store_.checkpoint_steps(key)
+    assert steps, "no checkpoint before the deadline"
+    os.kill(int(pid_file.read_text()), signal.SIGKILL)  # the Ray worker training the job
+    thread.join(120)
+    assert result["summary"].state == "done"
+    trained = json.loads(store_.get(key))
+    assert trained["steps"] == 1000 and trained["resumed_from"] >= steps[-1] > 0
+    with Store() as store:
+        assert store.counts("kill")["done"] == 12
+        assert [p["step"] for p in curve(store, key)] == list(range(100, 1001, 100))
+
+
+def test_ppo_on_the_grasp_env_trains_on_ray_and_its_trials_run_in_mujoco(
+    graspcamp_home: Path, tmp_path: Path
+) -> None:
+    spec = tmp_path / "ppo.yaml"
+    spec.write_text("""\
+name: ppo_tiny
+seed: 3
+objects: [navel_orange]
+policies:
+  ppo:
+    type: ppo-grasp-v1
+    params: {hidden: [16, 16]}
+    train:
+      objects: [navel_orange]
+      params: {total_timesteps: 256, n_envs: 2, checkpoint_every: 128, n_steps: 64, batch_size: 64, n_epochs: 1}
+      seed: 1
+blocks:
+  - name: eval
+    policies: [ppo]
+    trials: 2
+sim: {duration_s: 0.5}
+""")
+    with Store() as store:
+        prepare_campaign(store, spec)
+        assert run_campaign(store, "ppo_tiny").state == "done"
+        [job] = store.jobs("ppo_tiny")
+        assert job["state"] == "done"
+        points = curve(store, job["key"])
+        assert [p["step"] for p in points] == [128, 256] and "mean_return" in points[-1]
+        rows = store.trial_rows("ppo_tiny")
+        assert [r["state"] for r in rows] == ["done", "done"]
+        for row in rows:  # a real MuJoCo trial, logged, with the trained network acting
+            summary = read_summary(store.trial(row["key"])["mcap_path"])
+            assert summary["metadata"]["policy_type"] == "ppo-grasp-v1"
+    assert artifacts(graspcamp_home).get(job["key"])[:2] == b"PK"  # SB3's model zip
