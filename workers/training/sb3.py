@@ -8,24 +8,34 @@ slice and stops early at ``stop`` criteria or when the session asks. Because eve
 slice ends at a checkpoint and the checkpoint carries the RNG state, a job killed
 and resumed from its last checkpoint continues the same run.
 
-The artifact it returns is the model's own zip (``BaseAlgorithm.save``), which
-:func:`load_policy` reads back for inference without an env.
+Checkpoints and the returned artifact are in the pickle-free formats of
+:mod:`workers.training.sb3_state` (tensors loaded with ``weights_only``, arrays
+without pickle, settings as JSON): loading one executes no code, and a crafted
+pickle is refused. :func:`load_policy` reads the artifact back for inference
+without an env. Each curve point carries ``mean_return``, ``success_rate``,
+``ep_len`` (over the last ``stop.window`` episodes, default 20), ``episodes``
+and the last value SB3 logged of each ``train/*`` key (``value_loss``,
+``policy_gradient_loss``, ``entropy_loss``, ``actor_loss``...).
 """
 
 from __future__ import annotations
 
-import io
-import pickle
 import random
-import tempfile
 from collections import deque
 from collections.abc import Callable, Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from workers.errors import WorkerError
 from workers.training.rl import TrainingSession
+from workers.training.sb3_state import (
+    LoadedPolicy,
+    checkpoint_bytes,
+    load_model,
+    model_bytes,
+    restore_checkpoint,
+)
 
 EnvFactory = Callable[[int], Any]
 """``make_env(rank) -> gymnasium.Env``: the env of vector slot ``rank`` (seeded by the caller)."""
@@ -46,7 +56,7 @@ def learn(
     policy: str = "MlpPolicy",
     algo_kwargs: Mapping[str, Any] | None = None,
 ) -> bytes:
-    """Train ``algo_cls`` under ``session`` and return the final model's zip bytes."""
+    """Train ``algo_cls`` under ``session`` and return the final model (:mod:`sb3_state` format)."""
     import torch
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
@@ -57,24 +67,26 @@ def learn(
     every = int(hyper.get("checkpoint_every", max(total // 10, 1)))
     stop = dict(hyper.get("stop") or {})
     torch.set_num_threads(max(int(job.cpus), 1))
+    device = "cuda" if job.gpus > 0 and torch.cuda.is_available() else "cpu"
+    name = policy if isinstance(policy, str) else f"{policy.__module__}:{policy.__qualname__}"
 
-    venv = VecMonitor(DummyVecEnv([(lambda r=r: make_env(r)) for r in range(n_envs)]))
-    returns: deque[float] = deque(maxlen=int(stop.get("window", 20)))
-    successes: deque[float] = deque(maxlen=returns.maxlen)
+    venv = VecMonitor(DummyVecEnv([_slot(make_env, r) for r in range(n_envs)]))
+    window = int(stop.get("window", 20))
+    returns: deque[float] = deque(maxlen=window)
+    successes: deque[float] = deque(maxlen=window)
+    lengths: deque[float] = deque(maxlen=window)
+    kwargs: dict[str, Any] = {"seed": job.seed, "device": device, "verbose": 0, **(algo_kwargs or {})}
+    if session.resume is None:
+        _seed_everything(job.seed)
+    model: Any = algo_cls(policy, venv, **kwargs)  # resumed: rebuilt the same way, then restored
     if session.resume is not None:
-        state = pickle.loads(session.resume.blob)
-        model = algo_cls.load(io.BytesIO(state["model"]), env=venv, device="cpu")
-        if state.get("replay") is not None:
-            _load_replay(model, state["replay"])
-        returns.extend(state["returns"])
-        successes.extend(state["successes"])
-        _set_rng(state["rng"])
-    else:
-        _set_rng(None, seed=job.seed)
-        kwargs = {"seed": job.seed, "device": "cpu", "verbose": 0, **(algo_kwargs or {})}
-        model = algo_cls(policy, venv, **kwargs)
+        extra = restore_checkpoint(model, session.resume.blob)
+        returns.extend(extra["returns"])
+        successes.extend(extra["successes"])
+        lengths.extend(extra.get("lengths", ()))
+    losses = _LossTap.attach(model)
 
-    callback = _EpisodeTap(returns, successes)
+    callback = _EpisodeTap(returns, successes, lengths)
     while model.num_timesteps < total and not session.stop_requested():
         slice_ = min(every, total - model.num_timesteps)
         # Each slice starts from freshly seeded episodes, in a straight run as in a
@@ -83,28 +95,38 @@ def learn(
         model._last_obs = None
         model.learn(slice_, reset_num_timesteps=False, callback=callback, progress_bar=False)
         step = int(model.num_timesteps)
-        point = {"episodes": float(callback.episodes)}
+        point = {"episodes": float(callback.episodes), **losses.latest(model)}
         if returns:
             point["mean_return"] = float(np.mean(returns))
+            point["ep_len"] = float(np.mean(lengths)) if lengths else 0.0
         if successes:
             point["success_rate"] = float(np.mean(successes))
         session.log(step, point)
-        session.checkpoint(step, _checkpoint(model, returns, successes))
+        extra = {"returns": list(returns), "successes": list(successes), "lengths": list(lengths)}
+        session.checkpoint(step, checkpoint_bytes(model, name, extra))
         if _stop_reached(stop, point):
             break
     venv.close()
-    return _model_bytes(model)
+    return model_bytes(model, name)
 
 
-def load_policy(algo_cls: type, artifact: bytes) -> Any:
-    """The trained model from :func:`learn`'s artifact, for ``model.predict`` (no env)."""
-    return algo_cls.load(io.BytesIO(artifact), device="cpu")
+def load_policy(algo_cls: type, artifact: bytes) -> LoadedPolicy:
+    """The trained policy of :func:`learn`'s artifact, for ``predict`` (no env, no pickle).
+
+    Raises:
+        UnsafeCheckpointError: ``artifact`` is not graspcamp's pickle-free model format.
+    """
+    loaded = load_model(artifact)
+    trained = str(loaded.meta.get("algorithm", ""))
+    if not trained.endswith(":" + algo_cls.__qualname__):
+        raise WorkerError(f"the artifact holds a {trained} model, not a {algo_cls.__name__}")
+    return loaded
 
 
 class _EpisodeTap:
     """An SB3 callback (built lazily: SB3 is imported only when training) reading VecMonitor's episodes."""
 
-    def __new__(cls, returns: deque[float], successes: deque[float]) -> Any:
+    def __new__(cls, returns: deque[float], successes: deque[float], lengths: deque[float]) -> Any:
         from stable_baselines3.common.callbacks import BaseCallback
 
         class Tap(BaseCallback):
@@ -119,6 +141,7 @@ class _EpisodeTap:
                         continue
                     self.episodes += 1
                     returns.append(float(ep["r"]))
+                    lengths.append(float(ep["l"]))
                     if "is_success" in info:
                         successes.append(float(info["is_success"]))
                 return True
@@ -126,58 +149,50 @@ class _EpisodeTap:
         return Tap()
 
 
+class _LossTap:
+    """Keeps the last value SB3 logged of each ``train/*`` key (losses, entropy, KL...)."""
+
+    def __init__(self) -> None:
+        self.values: dict[str, float] = {}
+
+    @classmethod
+    def attach(cls, model: Any) -> _LossTap:
+        from stable_baselines3.common.logger import KVWriter, Logger
+
+        tap = cls()
+
+        class Writer(KVWriter):
+            def write(self, key_values: dict[str, Any], key_excluded: Any, step: int = 0) -> None:
+                tap.take(key_values)
+
+        model.set_logger(Logger(folder=None, output_formats=[Writer()]))
+        return tap
+
+    def take(self, values: Mapping[str, Any]) -> None:
+        for key, value in values.items():
+            if key.startswith("train/") and isinstance(value, int | float | np.floating):
+                self.values[key.removeprefix("train/")] = float(value)
+
+    def latest(self, model: Any) -> dict[str, float]:
+        self.take(model.logger.name_to_value)  # recorded since the last dump
+        return dict(self.values)
+
+
 def _stop_reached(stop: Mapping[str, Any], point: Mapping[str, float]) -> bool:
     checks = [(k, float(v)) for k, v in stop.items() if k in ("mean_return", "success_rate")]
     return bool(checks) and all(point.get(k, -np.inf) >= v for k, v in checks)
 
 
-def _model_bytes(model: Any) -> bytes:
-    buf = io.BytesIO()
-    model.save(buf)
-    return buf.getvalue()
+def _slot(make_env: EnvFactory, rank: int) -> Callable[[], Any]:
+    return lambda: make_env(rank)
 
 
-def _checkpoint(model: Any, returns: deque[float], successes: deque[float]) -> bytes:
-    replay = None
-    if getattr(model, "replay_buffer", None) is not None:
-        with tempfile.TemporaryDirectory() as d:
-            path = Path(d) / "replay.pkl"
-            model.save_replay_buffer(path)
-            replay = path.read_bytes()
-    state = {
-        "model": _model_bytes(model),
-        "replay": replay,
-        "returns": list(returns),
-        "successes": list(successes),
-        "rng": _get_rng(),
-    }
-    return pickle.dumps(state, protocol=pickle.HIGHEST_PROTOCOL)
-
-
-def _load_replay(model: Any, blob: bytes) -> None:
-    with tempfile.TemporaryDirectory() as d:
-        path = Path(d) / "replay.pkl"
-        path.write_bytes(blob)
-        model.load_replay_buffer(path)
-
-
-def _get_rng() -> dict[str, Any]:
+def _seed_everything(seed: int) -> None:
     import torch
 
-    return {"py": random.getstate(), "np": np.random.get_state(), "torch": torch.get_rng_state()}
-
-
-def _set_rng(state: Mapping[str, Any] | None, *, seed: int = 0) -> None:
-    import torch
-
-    if state is None:
-        random.seed(seed)
-        np.random.seed(seed % 2**32)
-        torch.manual_seed(seed)
-        return
-    random.setstate(state["py"])
-    np.random.set_state(state["np"])
-    torch.set_rng_state(state["torch"])
+    random.seed(seed)
+    np.random.seed(seed % 2**32)
+    torch.manual_seed(seed)
 
 
 __all__ = ["EnvFactory", "algorithm_kwargs", "learn", "load_policy"]

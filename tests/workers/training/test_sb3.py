@@ -2,11 +2,18 @@
 
 from __future__ import annotations
 
+import io
+import os
+import tempfile
+import zipfile
+from pathlib import Path
+
 import gymnasium as gym
 import numpy as np
+import pytest
 from stable_baselines3 import PPO, SAC
 
-from workers.training.rl import LocalSession, RLJob
+from workers.training.rl import Checkpoint, LocalSession, RLJob
 from workers.training.sb3 import learn, load_policy
 
 
@@ -59,7 +66,62 @@ def test_sac_checkpoint_carries_the_replay_buffer_and_stop_criteria_end_early() 
     learn(session, SAC, pendulum, algo_kwargs={"learning_starts": 50, "batch_size": 32})
     # the criterion is met at the first slice that has a finished episode (Pendulum: 200 steps)
     assert [c.step for c in session.checkpoints] == [200]
+    with zipfile.ZipFile(io.BytesIO(session.checkpoints[0].blob)) as z:
+        assert set(z.namelist()) == {"meta.json", "tensors.pt", "state.json", "replay.npz"}
+        with np.load(io.BytesIO(z.read("replay.npz")), allow_pickle=False) as replay:
+            assert int(replay["pos"]) == 200 and replay["observations"].shape[0] == 200
+
+
+def test_sac_resumed_from_a_checkpoint_continues_exactly() -> None:
+    def pendulum(rank: int) -> gym.Env:
+        return gym.make("Pendulum-v1")
+
+    hyper = {"total_timesteps": 120, "checkpoint_every": 60}
+    kwargs = {"learning_starts": 30, "batch_size": 16, "policy_kwargs": {"net_arch": [16]}}
+    straight = learn(LocalSession(_job(**hyper)), SAC, pendulum, algo_kwargs=kwargs)
+    first = LocalSession(_job(**hyper))
+    first.stop_after_checkpoints = 1
+    learn(first, SAC, pendulum, algo_kwargs=kwargs)
+    again = learn(LocalSession(_job(**hyper), resume=first.last_checkpoint), SAC, pendulum, algo_kwargs=kwargs)
+    flat = [np.concatenate([p.detach().numpy().ravel() for p in load_policy(SAC, a).policy.parameters()])
+            for a in (straight, again)]  # fmt: skip
+    np.testing.assert_allclose(flat[1], flat[0], rtol=0, atol=1e-6)
+
+
+class _Exploit:
+    """Unpickling this touches ``MARKER``: proof that a loader ran code."""
+
+    def __reduce__(self) -> tuple[object, tuple[str]]:
+        return (Path.touch, (str(MARKER),))
+
+
+MARKER = Path(tempfile.gettempdir()) / f"graspcamp-exploit-{os.getpid()}"
+
+
+def test_a_checkpoint_crafted_to_run_code_on_load_is_refused() -> None:
     import pickle
 
-    state = pickle.loads(session.checkpoints[0].blob)
-    assert state["replay"] is not None and len(state["replay"]) > 1000
+    from workers.training.sb3_state import UnsafeCheckpointError
+
+    MARKER.unlink(missing_ok=True)
+    session = LocalSession(_job(total_timesteps=128, checkpoint_every=128),
+                           resume=Checkpoint(64, pickle.dumps(_Exploit())))  # fmt: skip
+    with pytest.raises(UnsafeCheckpointError, match="not a graspcamp zip"):
+        learn(session, PPO, _cartpole, algo_kwargs={"n_steps": 64, "batch_size": 32})
+    # the right members, but a tensor file that is a plain pickle of an object
+    good = LocalSession(_job(total_timesteps=64, checkpoint_every=64))
+    learn(good, PPO, _cartpole, algo_kwargs={"n_steps": 64, "batch_size": 32})
+    buf = io.BytesIO()
+    with zipfile.ZipFile(io.BytesIO(good.checkpoints[0].blob)) as src, zipfile.ZipFile(buf, "w") as dst:
+        for name in src.namelist():
+            dst.writestr(name, pickle.dumps(_Exploit()) if name == "tensors.pt" else src.read(name))
+    crafted = LocalSession(_job(total_timesteps=128, checkpoint_every=64), resume=Checkpoint(64, buf.getvalue()))
+    with pytest.raises(UnsafeCheckpointError):
+        learn(crafted, PPO, _cartpole, algo_kwargs={"n_steps": 64, "batch_size": 32})
+    # and SB3's own zip (cloudpickle inside) is not a model graspcamp loads
+    model = PPO("MlpPolicy", "CartPole-v1", n_steps=64, batch_size=32, device="cpu")
+    sb3_zip = io.BytesIO()
+    model.save(sb3_zip)
+    with pytest.raises(UnsafeCheckpointError):
+        load_policy(PPO, sb3_zip.getvalue())
+    assert not MARKER.exists()
