@@ -229,6 +229,10 @@ class Expansion:
     jobs: list[TrainingJob]
     cells: list[Cell]
     blocks: dict[str, int] = field(default_factory=dict)
+    variants: dict[str, list[str]] = field(default_factory=dict)
+    """Policy -> its variant names (``orchestrator.sweeps``; itself when not swept)."""
+    job_policies: dict[str, list[str]] = field(default_factory=dict)
+    """Training job key -> the policy variants whose trials need its artifact."""
 
     @property
     def total(self) -> int:
@@ -243,6 +247,18 @@ class Expansion:
             "blocks": dict(self.blocks),
             "training_jobs": len(self.jobs),
             "cells": [c.to_dict() for c in self.cells],
+            "variants": {p: list(v) for p, v in self.variants.items()},
+            "jobs": [
+                {
+                    "key": j.key,
+                    "kind": j.kind,
+                    "policy_type": j.policy_type,
+                    "object": j.object,
+                    "seed": j.seed,
+                    "policies": list(self.job_policies.get(j.key, [])),
+                }
+                for j in self.jobs
+            ],
         }
         if with_trials:
             out["trials"] = [
@@ -265,8 +281,11 @@ class Expansion:
 def expand(spec: CampaignSpec) -> Expansion:
     """Every trial and training job of ``spec``, in campaign order (see module docstring)."""
     from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve, variant_names
 
-    return _Expander(spec, spec_hash(spec)).run()
+    expansion = _Expander(resolve(spec), spec_hash(spec)).run()
+    expansion.variants = variant_names(spec)
+    return expansion
 
 
 class _Expander:
@@ -278,7 +297,7 @@ class _Expander:
         self.fit_keys: dict[tuple[str, str | None], str] = {}
         # A job's resources change where it runs, not what it learns: they key nothing.
         self.policy_content = {
-            name: p.model_dump(mode="json", exclude={"train": {"resources"}})
+            name: p.model_dump(mode="json", exclude={"sweep": True, "train": {"resources"}})
             for name, p in spec.policies.items()
         }
         self.success = spec.success.to_trial()
@@ -323,7 +342,13 @@ class _Expander:
                         cells.append(cell)
                         self._trials(cell, entry.params, overrides, randomization, sim, trials)
             blocks[block.name] = len(trials) - start
-        return Expansion(spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks)
+        users: dict[str, list[str]] = {}
+        for (policy, _), key in self.fit_keys.items():
+            if key is not None and policy not in users.setdefault(key, []):
+                users[key].append(policy)
+        return Expansion(
+            spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks, job_policies=users
+        )
 
     def _randomization(self, block: Block, condition: Mapping[str, Any]) -> dict[str, Any]:
         from orchestrator.spec import Randomization

@@ -13,6 +13,7 @@ from typing import Any
 
 from rich.console import Console, Group, RenderableType
 from rich.live import Live
+from rich.markup import escape
 from rich.progress_bar import ProgressBar
 from rich.table import Table
 from rich.text import Text
@@ -64,7 +65,7 @@ def render(snapshot: Mapping[str, Any]) -> RenderableType:
         for p in policies:
             rate = p.get("success_rate")
             table.add_row(
-                str(p["policy"]), f"{p['done']}/{p['total']}", str(p["successes"]),
+                escape(str(p["policy"])), f"{p['done']}/{p['total']}", str(p["successes"]),
                 "-" if rate is None else f"{100 * rate:.1f}%", str(p["errored"]),
             )  # fmt: skip
         parts.append(table)
@@ -86,7 +87,7 @@ def _training_table(jobs: list[Mapping[str, Any]]) -> Table:
         total = j.get("total_timesteps")
         rate = j.get("success_rate")
         table.add_row(
-            str(j.get("policy")), str(j.get("state")),
+            escape(str(j.get("policy"))), str(j.get("state")),
             f"{j.get('timesteps', 0):,}/{total:,}" if total else f"{j.get('timesteps', 0):,}",
             _number(j.get("mean_return"), ".2f"), "-" if rate is None else f"{100 * rate:.0f}%",
             _number(j.get("steps_per_s"), ",.0f"), _duration(j.get("eta_s")),

@@ -246,6 +246,10 @@ class PolicyEntry(_Model):
     """Parameters passed to the policy's factory."""
     train: Training | None = None
     """Required for types that must be trained, refused for the others."""
+    sweep: dict[StrictStr, Annotated[tuple[Any, ...], Field(min_length=1)]] = {}
+    """Values to sweep, by path (``params.<key>``, ``train.params.<key>``, ``train.seed``):
+    one policy variant per combination, named ``name[key=value,...]`` (see
+    ``orchestrator.sweeps``); blocks naming the policy run every variant."""
 
 
 # ----------------------------------------------------------------------------- blocks
@@ -428,6 +432,14 @@ def canonical(spec: CampaignSpec) -> dict[str, Any]:
     """The spec as JSON-able data, defaults filled in, overrides as the user set them."""
     data = spec.model_dump(mode="json")
     data["objects"] = {k: v.overrides() for k, v in spec.objects.items()}
+    # Fields added later are left out while unused, so older specs keep their hash.
+    default_resources = Resources().model_dump(mode="json")
+    for entry in data["policies"].values():
+        if not entry.get("sweep"):
+            entry.pop("sweep", None)
+        train = entry.get("train")
+        if train and train.get("resources") == default_resources:
+            train.pop("resources")
     return data
 
 

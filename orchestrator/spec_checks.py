@@ -20,6 +20,8 @@ from pydantic import ValidationError
 
 from orchestrator.expand import Plan, combinations, value_key
 from orchestrator.spec_errors import SpecError, SpecIssue, did_you_mean, issue
+from orchestrator.sweeps import check as sweep_issues
+from orchestrator.sweeps import resolve as resolve_sweeps
 from workers.errors import UnknownIdError, WorkerError
 from workers.policies import POLICIES
 from workers.sim import catalog
@@ -38,6 +40,7 @@ def check(spec: CampaignSpec) -> None:
     issues += _objects(spec)
     issues += _backend(spec.backend, ("backend",))
     issues += _policies(spec)
+    issues += sweep_issues(spec)
     issues += _blocks(spec)
     issues += _analysis(spec)
     issues += _sim(spec)
@@ -456,7 +459,8 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
                         )
                     )
     out += _comparison_overlap(spec, plan)
-    total = plan.cell_count()
+    swept = any(p.sweep for p in spec.policies.values())
+    total = Plan(resolve_sweeps(spec)).cell_count() if swept else plan.cell_count()
     if not out and total > MAX_TRIALS:
         out.append(
             issue(

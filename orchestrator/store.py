@@ -16,8 +16,6 @@ Tables:
         finished_at, wall_s, the outcome columns, extras_json, mcap_path, error,
         traceback, source ("run" or "import:<digest>").
     jobs / campaign_jobs: training jobs (demonstrations, fits, rl) and who needs them.
-    job_curves: learning-curve points of rl jobs (key, step, at, metrics_json);
-        see ``orchestrator.job_curves``.
     events: an append-only log per campaign (retries, node loss, station holds...).
     imports: digests of imported record sets (an import is never applied twice).
 

@@ -41,10 +41,6 @@ CREATE TABLE IF NOT EXISTS jobs (
     state TEXT NOT NULL DEFAULT 'pending', attempts INTEGER NOT NULL DEFAULT 0, error TEXT,
     traceback TEXT, started_at REAL, finished_at REAL
 );
-CREATE TABLE IF NOT EXISTS job_curves (
-    key TEXT NOT NULL, step INTEGER NOT NULL, at REAL NOT NULL, metrics_json TEXT NOT NULL,
-    PRIMARY KEY (key, step)
-);
 CREATE TABLE IF NOT EXISTS campaign_jobs (
     campaign TEXT NOT NULL, key TEXT NOT NULL, PRIMARY KEY (campaign, key)
 );

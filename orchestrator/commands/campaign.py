@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from orchestrator.commands import root
@@ -92,13 +93,28 @@ def expand(
     for cell in expansion.cells:
         table.add_row(
             cell.block,
-            cell.policy,
+            escape(cell.policy),  # variant names look like markup: policy[seed=1]
             cell.trained_on or "-",
             cell.object,
             cell.condition_label,
             str(cell.trials),
         )
     out.print(table)
+    swept = {p: v for p, v in expansion.variants.items() if v != [p]}
+    for policy, names in swept.items():
+        out.print(f"sweep {policy}: {len(names)} variants: {', '.join(names)}", markup=False)
+    rl = [j for j in expansion.jobs if j.kind == "rl"]
+    if rl:
+        jobs = Table(title="reinforcement-learning jobs")
+        for column in ("job", "policy", "type", "objects", "timesteps", "seed"):
+            jobs.add_column(column, no_wrap=column == "job")
+        for j in rl:
+            jobs.add_row(
+                j.key, escape(", ".join(expansion.job_policies.get(j.key, []))), j.policy_type or "-",
+                ", ".join(j.params.get("objects") or ()),
+                str((j.params.get("hyper") or {}).get("total_timesteps", "-")), str(j.seed),
+            )  # fmt: skip
+        out.print(jobs)
     blocks = ", ".join(f"{b} {n}" for b, n in expansion.blocks.items())
     out.print(
         f"total {expansion.total} trials ({blocks}); {len(expansion.jobs)} training jobs",

@@ -293,13 +293,14 @@ def _check_format(fmt: str, allowed: tuple[str, ...]) -> None:
 
 def _print_table(columns: list[str], rows: list[list[Any]]) -> None:
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     table = Table(box=None, padding=(0, 2))
     for col in columns:
         table.add_column(col)
     for row in rows:
-        table.add_row(*("" if v is None else str(v) for v in row))
+        table.add_row(*("" if v is None else escape(str(v)) for v in row))  # names like p[seed=1]
     console = Console()
     if not console.is_terminal:  # piped output: never squeeze columns to 80
         console = Console(width=max(console.width, 160))

@@ -69,7 +69,10 @@ def test_expand_json_has_exactly_the_documented_keys(capsys: pytest.CaptureFixtu
     code, out, _ = run(capsys, "expand", str(LFD), "--format", "json")
     assert code == 0
     doc = json.loads(out)
-    assert list(doc) == ["campaign", "spec_hash", "total", "blocks", "training_jobs", "cells"]
+    assert list(doc) == ["campaign", "spec_hash", "total", "blocks", "training_jobs", "cells", "variants", "jobs"]
+    assert doc["variants"]["svr"] == ["svr"]  # no sweep: each policy is its own variant
+    assert len(doc["jobs"]) == 37
+    assert all(list(j) == ["key", "kind", "policy_type", "object", "seed", "policies"] for j in doc["jobs"])
     assert doc["campaign"] == "lfd_food" and len(doc["spec_hash"]) == 64
     assert doc["total"] == 2370 and doc["training_jobs"] == 37
     assert doc["blocks"] == {"tailored": 840, "baselines": 630, "transfer": 900}
