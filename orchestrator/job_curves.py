@@ -65,14 +65,20 @@ def curves(store: Store, keys: Sequence[str]) -> dict[str, list[dict[str, Any]]]
     return {k: curve(store, k) for k in keys}
 
 
-def training_progress(store: Store, campaign: str) -> list[dict[str, Any]]:
-    """One dict per rl job of the campaign (see the module docstring)."""
+def job_policies(store: Store, campaign: str) -> dict[str, list[str]]:
+    """Training job key -> the campaign's policy (variant) names whose trials use its artifact."""
     names: dict[str, list[str]] = {}
     for key, policy in store._conn().execute(
         "SELECT DISTINCT training_key, policy FROM trials WHERE campaign = ? AND training_key IS NOT NULL",
         (campaign,),
     ):  # fmt: skip
         names.setdefault(key, []).append(policy)
+    return {k: sorted(v) for k, v in names.items()}
+
+
+def training_progress(store: Store, campaign: str) -> list[dict[str, Any]]:
+    """One dict per rl job of the campaign (see the module docstring)."""
+    names = job_policies(store, campaign)
     out = []
     for row in store.jobs(campaign):
         if row["kind"] != "rl":
@@ -113,4 +119,4 @@ def _rate(points: Sequence[Mapping[str, Any]]) -> float | None:
     return ds / dt
 
 
-__all__ = ["add_point", "curve", "curves", "training_progress"]
+__all__ = ["add_point", "curve", "curves", "job_policies", "training_progress"]

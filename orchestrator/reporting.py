@@ -18,6 +18,7 @@ from orchestrator.errors import GraspcampError
 if TYPE_CHECKING:
     from orchestrator.store import Store
     from results.compare import ComparisonSpec
+    from results.learning import TrainingRun
     from results.records import TrialRecord
     from results.report import AnalysisPlan, Report
 
@@ -137,7 +138,39 @@ def build_campaign_report(
     plan, notes = campaign_plan(
         store, campaign, group_by=group_by, compare=compare, pair_by=pair_by
     )
-    return build_report(campaign, campaign_records(store, campaign), plan, notes=notes)
+    runs = training_runs(store, campaign)
+    return build_report(campaign, campaign_records(store, campaign), plan, notes=notes, training_runs=runs)
+
+
+def training_runs(store: Store, campaign: str) -> list[TrainingRun]:
+    """The learning curve of each rl job of the campaign, under each policy variant it trains."""
+    import json
+
+    from orchestrator.job_curves import curve, job_policies
+    from results.learning import TrainingRun
+
+    names = job_policies(store, campaign)
+    runs = []
+    for job in store.jobs(campaign):
+        if job["kind"] != "rl":
+            continue
+        points = tuple(curve(store, job["key"]))
+        seed = int(json.loads(job["job_json"]).get("seed", 0))
+        for policy in names.get(job["key"], [job["policy_type"] or job["key"]]):
+            runs.append(TrainingRun(policy, job["key"], seed, points, job["state"]))
+    return runs
+
+
+def write_tensorboard(store: Store, campaign: str, out_dir: Path) -> list[Path]:
+    """Event files of the campaign's rl jobs under ``out_dir/tensorboard`` (those still missing)."""
+    from orchestrator.tensorboard_logs import write_missing
+
+    written = []
+    for run in training_runs(store, campaign):
+        path = write_missing(Path(out_dir) / "tensorboard", run.policy, run.job, list(run.points))
+        if path is not None:
+            written.append(path)
+    return written
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:
@@ -168,6 +201,7 @@ def write_campaign_reports(store: Store, campaign: str, out_dir: Path) -> dict[s
 
     report = build_campaign_report(store, campaign)
     files = render_files(report)
+    write_tensorboard(store, campaign, Path(out_dir))
     written = write_files(files, Path(out_dir))
     for stale in set(PLOT_TITLES) - set(files):
         # A plot the previous report had and this one has not (e.g. no transfer any more).

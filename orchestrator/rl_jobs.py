@@ -35,10 +35,11 @@ def job_resources(job: TrainingJob) -> tuple[float, float]:
 class RLJobs:
     """Submits rl jobs and relays stops; one per scheduler run."""
 
-    def __init__(self, ray: Any, store: Store, artifacts: ArtifactStore) -> None:
+    def __init__(self, ray: Any, store: Store, artifacts: ArtifactStore, campaign: str) -> None:
         self.ray = ray
         self.store = store
         self.artifacts = artifacts
+        self.campaign = campaign
         self._sink: Any = None
         self.waiting: dict[str, str] = {}  # job key -> why it is not submitted
 
@@ -54,7 +55,13 @@ class RLJobs:
                 num_cpus=0, max_restarts=-1, max_task_retries=-1,
                 scheduling_strategy=NodeAffinitySchedulingStrategy(node_id=here, soft=False),
             )  # fmt: skip
-            self._sink = actor.remote(str(self.artifacts.root), str(self.store.path))
+            from orchestrator.job_curves import job_policies
+
+            tensorboard = self.store.path.parent / self.campaign / "tensorboard"
+            self._sink = actor.remote(
+                str(self.artifacts.root), str(self.store.path), str(tensorboard),
+                job_policies(self.store, self.campaign),
+            )  # fmt: skip
         return self._sink
 
     def unfit(self, job: TrainingJob, cluster: dict[str, float]) -> str | None:

@@ -213,7 +213,7 @@ class _CampaignRun:
         self.gate = StationGate(self.ray)
         self.specs: dict[str, PendingTrial] = {}
         self.training = TrainingGraph(ray, store, name, self.artifacts, retries=self.retries)
-        self.rl = RLJobs(ray, store, self.artifacts)
+        self.rl = RLJobs(ray, store, self.artifacts, name)
         self.cluster: dict[str, float] = {}
         self._stops_sent = False
         self.results: list[TrialResult] = []

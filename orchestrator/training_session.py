@@ -72,14 +72,24 @@ class TrainingSink:
     Args:
         artifacts_root: the ``ArtifactStore`` directory.
         store_path: the SQLite store file.
+        tensorboard_root: where the campaign's TensorBoard runs go (None: none written).
+        labels: job key -> the policy variants it trains (the TensorBoard run names).
     """
 
-    def __init__(self, artifacts_root: str, store_path: str) -> None:
+    def __init__(
+        self,
+        artifacts_root: str,
+        store_path: str,
+        tensorboard_root: str | None = None,
+        labels: Mapping[str, list[str]] | None = None,
+    ) -> None:
         from orchestrator.artifacts import ArtifactStore
         from orchestrator.store import Store
 
         self.artifacts = ArtifactStore(Path(artifacts_root))
         self.store = Store(Path(store_path))
+        self.tensorboard = Path(tensorboard_root) if tensorboard_root else None
+        self.labels = {k: list(v) for k, v in (labels or {}).items()}
         self.stopping: set[str] = set()
 
     def resume(self, key: str) -> tuple[int, bytes] | None:
@@ -95,6 +105,11 @@ class TrainingSink:
         from orchestrator.job_curves import add_point
 
         add_point(self.store, key, step, metrics, at=at)
+        if self.tensorboard is not None:
+            from orchestrator.tensorboard_logs import append_point
+
+            for label in self.labels.get(key, [key]):
+                append_point(self.tensorboard, label, key, {"step": step, "at": at, **metrics})
 
     def request_stop(self, keys: Iterable[str]) -> None:
         self.stopping.update(keys)

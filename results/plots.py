@@ -30,6 +30,8 @@ PLOT_TITLES = {
     "success_rates.png": "Success rate per object and policy (95% Wilson intervals; red triangles: damage rate)",
     "transfer.png": "Transfer: success rate by training object and tested object",
     "scores.png": "Prehensile and quality scores per policy",
+    "learning_curves.png": "Learning curves per policy variant: mean across training seeds, "
+    "band the 95% bootstrap interval of the mean",
 }
 
 PREHENSILE_LABELS = (
@@ -320,6 +322,16 @@ def _label(name: str | None) -> str:
     return "-" if name is None else name.replace("_", " ")
 
 
+def png_bytes(fig: Figure) -> bytes:
+    """A figure as PNG bytes (the report's size and metadata)."""
+    return _png(fig)
+
+
+def qualitative(i: int) -> str:
+    """The report's i-th categorical colour."""
+    return _qualitative(i)
+
+
 def _qualitative(i: int) -> str:
     palette = (
         "#4c72b0", "#dd8452", "#55a868", "#8172b3", "#937860",
@@ -331,6 +343,8 @@ def _qualitative(i: int) -> str:
 __all__ = [
     "PLOT_TITLES",
     "bar_records",
+    "png_bytes",
+    "qualitative",
     "render_plots",
     "score_plot",
     "success_rate_plot",

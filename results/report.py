@@ -7,7 +7,14 @@ The JSON form is a contract scripts rely on; its keys are exactly::
                 "prehensile_mean", "quality_mean", "damage_rate", "errors"}],
      "comparisons": [{"a", "b", "test", "pair_by", "n_pairs", "statistic", "z",
                       "p_value", "p_adjusted", "effect_size"}],
-     "transfer": [{"policy", "trained_on", "object", "n", "rate"}]}
+     "transfer": [{"policy", "trained_on", "object", "n", "rate"}],
+     "training": [{"policy", "runs", "seeds", "finished", "timesteps",
+                   "final_return_mean", "final_return_std", "final_return_iqm", "iqm_ci",
+                   "final_success_rate"}]}
+
+``training`` has one row per RL policy variant across its training seeds (see
+``results.learning``): seed 002's Table 1 form plus the IQM with its 95%
+stratified-bootstrap interval.
 
 Undefined figures (a rate of zero trials, a z with no non-zero difference) are ``null``,
 never NaN. Markdown and HTML add what a reader needs beyond it: the normal-approximation
@@ -32,6 +39,7 @@ from results.aggregate import (
     transfer_matrix,
 )
 from results.compare import Comparison, ComparisonSpec, compare_all
+from results.learning import TrainingRun, final_return_table, learning_curve_plot
 from results.plots import PLOT_TITLES
 from results.records import TrialRecord
 from results.stats import DEFAULT_ALPHA
@@ -71,6 +79,8 @@ class Report:
     errored: int = 0
     unfinished: int = 0
     notes: tuple[str, ...] = ()
+    training_runs: tuple[TrainingRun, ...] = field(default=(), repr=False)
+    training: tuple[dict[str, Any], ...] = ()
 
 
 def build_report(
@@ -79,10 +89,12 @@ def build_report(
     plan: AnalysisPlan | None = None,
     *,
     notes: Sequence[str] = (),
+    training_runs: Sequence[TrainingRun] = (),
 ) -> Report:
     """Aggregate, compare and tabulate the transfer matrices of one campaign's trials.
 
-    ``notes`` are shown first (e.g. where the comparisons came from).
+    ``notes`` are shown first (e.g. where the comparisons came from); ``training_runs``
+    are the learning curves of the campaign's RL jobs.
 
     Raises:
         ResultsError: a bad grouping, or (with ``plan.strict``) a comparison that cannot run.
@@ -124,6 +136,8 @@ def build_report(
         errored=errored,
         unfinished=unfinished,
         notes=tuple(notes),
+        training_runs=tuple(training_runs),
+        training=tuple(final_return_table(training_runs)),
     )
 
 
@@ -135,6 +149,7 @@ def report_json(report: Report) -> dict[str, Any]:
         "cells": [c.as_dict() for c in report.cells],
         "comparisons": [c.as_dict() for c in report.comparisons],
         "transfer": [t.as_dict() for t in report.transfer],
+        "training": [dict(t) for t in report.training],
     }
 
 
@@ -302,6 +317,30 @@ def _transfer_tables(report: Report) -> list[tuple[str, list[str], list[list[str
     return tables
 
 
+def _training_rows(report: Report) -> tuple[list[str], list[list[str]]]:
+    header = ["policy", "seeds", "timesteps", "final return (mean ± std)", "IQM [95% CI]", "final success"]
+    rows = []
+    for t in report.training:
+        mean, std = t["final_return_mean"], t["final_return_std"]
+        ci = t["iqm_ci"]
+        rows.append([
+            t["policy"], f"{t['finished']}/{t['runs']}", f"{t['timesteps']:,}",
+            "-" if mean is None else (f"{mean:.3f}" + ("" if std is None else f" ± {std:.3f}")),
+            "-" if t["final_return_iqm"] is None else (
+                f"{t['final_return_iqm']:.3f}" + ("" if ci is None else f" [{ci[0]:.3f}, {ci[1]:.3f}]")),
+            _pct(t["final_success_rate"]),
+        ])  # fmt: skip
+    return header, rows
+
+
+_TRAINING_NOTE = (
+    "Final return: each training run's mean episode return at its last curve point; "
+    "mean ± std and the interquartile mean (IQM) across training seeds, with a 95% "
+    "stratified-bootstrap interval (Agarwal et al. 2021): with few seeds the IQM and "
+    "its interval say more than a mean ± std."
+)
+
+
 def _summary(report: Report) -> str:
     total = report.done + report.errored + report.unfinished
     return (
@@ -353,6 +392,12 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
             out.append("")
     if "scores.png" in images:
         out += ["## Scores", "", f"![{PLOT_TITLES['scores.png']}]({images['scores.png']})", ""]
+    if report.training:
+        out += ["## Training", ""]
+        if "learning_curves.png" in images:
+            out += [f"![{PLOT_TITLES['learning_curves.png']}]({images['learning_curves.png']})", ""]
+        out += _md_table(*_training_rows(report))
+        out += ["", _TRAINING_NOTE, ""]
     return "\n".join(out)
 
 
@@ -425,6 +470,9 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
             parts += [f"<h3>{html.escape(policy)}</h3>", _html_table(header, rows)]
     if "scores.png" in plots:
         parts += ["<h2>Scores</h2>", _figure("scores.png", plots["scores.png"])]
+    if report.training:
+        parts += ["<h2>Training</h2>", _figure("learning_curves.png", plots.get("learning_curves.png"))]
+        parts += [_html_table(*_training_rows(report)), f"<p><small>{html.escape(_TRAINING_NOTE)}</small></p>"]
     parts.append("</body></html>\n")
     return "\n".join(p for p in parts if p)
 
@@ -438,6 +486,10 @@ def render_files(report: Report, formats: Sequence[str] = FORMATS) -> dict[str, 
     from results.plots import render_plots
 
     plots = render_plots(report.records, report.transfer) if {"md", "html"} & set(formats) else {}
+    if plots is not None and {"md", "html"} & set(formats) and report.training_runs:
+        curves = learning_curve_plot(report.training_runs)
+        if curves is not None:
+            plots["learning_curves.png"] = curves
     files: dict[str, bytes] = {}
     if "md" in formats:
         files["report.md"] = render_markdown(report, {name: name for name in plots}).encode()

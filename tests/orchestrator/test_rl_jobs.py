@@ -186,38 +186,56 @@ def test_worker_killed_mid_training_is_retried_and_resumes(graspcamp_home: Path,
         assert [p["step"] for p in curve(store, key)] == list(range(100, 1001, 100))
 
 
-def test_ppo_on_the_grasp_env_trains_on_ray_and_its_trials_run_in_mujoco(
+def test_a_2x2_ppo_sweep_on_the_grasp_env_trains_evaluates_and_reports(
     graspcamp_home: Path, tmp_path: Path
 ) -> None:
+    from orchestrator.cli import main
+    from results.tensorboard import read_scalars
+
     spec = tmp_path / "ppo.yaml"
     spec.write_text("""\
-name: ppo_tiny
+name: ppo_sweep
 seed: 3
 objects: [navel_orange]
 policies:
   ppo:
     type: ppo-grasp-v1
-    params: {hidden: [16, 16]}
+    params: {hidden: [8]}
     train:
       objects: [navel_orange]
-      params: {total_timesteps: 256, n_envs: 2, checkpoint_every: 128, n_steps: 64, batch_size: 64, n_epochs: 1}
-      seed: 1
+      params: {total_timesteps: 128, n_envs: 2, checkpoint_every: 64, n_steps: 32, batch_size: 64, n_epochs: 1}
+    sweep: {train.params.learning_rate: [0.001, 0.0003], train.seed: [0, 1]}
 blocks:
   - name: eval
     policies: [ppo]
-    trials: 2
-sim: {duration_s: 0.5}
+    trials: 1
+sim: {duration_s: 0.4}
 """)
+    with pytest.raises(SystemExit) as code:
+        main(["run", str(spec), "-q"])
+    assert code.value.code in (0, None)
     with Store() as store:
-        prepare_campaign(store, spec)
-        assert run_campaign(store, "ppo_tiny").state == "done"
-        [job] = store.jobs("ppo_tiny")
-        assert job["state"] == "done"
-        points = curve(store, job["key"])
-        assert [p["step"] for p in points] == [128, 256] and "mean_return" in points[-1]
-        rows = store.trial_rows("ppo_tiny")
-        assert [r["state"] for r in rows] == ["done", "done"]
-        for row in rows:  # a real MuJoCo trial, logged, with the trained network acting
+        jobs = store.jobs("ppo_sweep")
+        assert len(jobs) == 4 and {j["state"] for j in jobs} == {"done"}
+        rows = store.trial_rows("ppo_sweep")
+        assert sorted(r["policy"] for r in rows) == [
+            "ppo[learning_rate=0.0003,seed=0]", "ppo[learning_rate=0.0003,seed=1]",
+            "ppo[learning_rate=0.001,seed=0]", "ppo[learning_rate=0.001,seed=1]",
+        ]  # fmt: skip
+        assert {r["state"] for r in rows} == {"done"}
+        for row in rows:  # real MuJoCo trials, logged, the trained networks acting
             summary = read_summary(store.trial(row["key"])["mcap_path"])
             assert summary["metadata"]["policy_type"] == "ppo-grasp-v1"
-    assert artifacts(graspcamp_home).get(job["key"])[:2] == b"PK"  # SB3's model zip
+        for job in jobs:
+            assert [p["step"] for p in curve(store, job["key"])] == [64, 128]
+    out = graspcamp_home / "ppo_sweep"
+    report = json.loads((out / "report.json").read_text())
+    assert [t["policy"] for t in report["training"]] == ["ppo[learning_rate=0.001]", "ppo[learning_rate=0.0003]"]
+    for row in report["training"]:
+        assert row["seeds"] == [0, 1] and row["timesteps"] == 128 and len(row["iqm_ci"]) == 2
+    assert (out / "learning_curves.png").stat().st_size > 1000 and "## Training" in (out / "report.md").read_text()
+    events = sorted((out / "tensorboard").glob("ppo*/events.out.tfevents.*"))
+    assert len(events) == 4
+    scalars = read_scalars(events[0].read_bytes())
+    assert [s for s, tag, _ in scalars if tag == "rollout/ep_rew_mean"] == [64, 128]
+    assert any(tag.startswith("train/") for _, tag, _ in scalars)  # SB3's losses

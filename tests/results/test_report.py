@@ -57,7 +57,7 @@ def _png_size(data: bytes) -> tuple[int, int]:
 
 def test_json_has_exactly_the_contract_keys(report: Report) -> None:
     data = json.loads(render_json(report))
-    assert set(data) == {"campaign", "group_by", "cells", "comparisons", "transfer"}
+    assert set(data) == {"campaign", "group_by", "cells", "comparisons", "transfer", "training"}
     assert data["campaign"] == "lfd_food"
     assert data["group_by"] == ["policy", "trained_on", "object", "condition"]
     for cell in data["cells"]:
