@@ -239,3 +239,41 @@ sim: {duration_s: 0.4}
     scalars = read_scalars(events[0].read_bytes())
     assert [s for s, tag, _ in scalars if tag == "rollout/ep_rew_mean"] == [64, 128]
     assert any(tag.startswith("train/") for _, tag, _ in scalars)  # SB3's losses
+
+
+def test_kill_9_of_graspcamp_run_mid_training_then_resume_continues_the_job(
+    graspcamp_home: Path, tmp_path: Path
+) -> None:
+    from tests.orchestrator.test_resume import cli, spawn_run
+
+    params = {"total_timesteps": 1200, "checkpoint_every": 100, "slice_s": 0.25}
+    path = toy_spec(tmp_path, "crash", params=params)
+    with Store() as store:
+        prepare_campaign(store, path)
+        key = store.jobs("crash")[0]["key"]
+    store_ = artifacts(graspcamp_home)
+    proc = spawn_run(path, graspcamp_home, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and proc.poll() is None and len(store_.checkpoint_steps(key)) < 2:
+            time.sleep(0.05)
+        assert proc.poll() is None, f"the run ended before it could be killed: {proc.stderr.read()!r}"  # type: ignore[union-attr]
+        os.killpg(proc.pid, signal.SIGKILL)  # `graspcamp run` and everything in its process group
+        proc.wait(timeout=30)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    killed_at = store_.checkpoint_steps(key)[-1]
+    assert 0 < killed_at < 1200 and not store_.has(key)
+
+    assert cli("resume", "crash", "-q", "--no-report") == 0
+    trained = json.loads(store_.get(key))
+    assert trained["steps"] == 1200
+    assert trained["resumed_from"] >= killed_at  # continued, not from zero: at most one slice lost
+    with Store() as store:
+        [job] = store.jobs("crash")
+        assert job["state"] == "done"
+        rows = store.trial_rows("crash")
+        assert {r["state"] for r in rows} == {"done"} and {r["attempts"] for r in rows} == {1}  # evaluated once
+        assert [p["step"] for p in curve(store, key)] == list(range(100, 1201, 100))
+    assert [i.key for i in store_.entries() if i.kind == "rl"] == [key]  # exactly one final artifact
