@@ -82,7 +82,7 @@ class _Timed:
             self.seconds += time.process_time() - t0
             return blob
 
-        sb3.checkpoint_bytes = timed  # type: ignore[assignment]
+        sb3.checkpoint_bytes = timed
 
 
 def _train(algo: str, total: int, every: int, tmp: Path, kwargs: dict[str, Any], n_envs: int = 1) -> dict[str, Any]:
@@ -166,7 +166,7 @@ def run(quick: bool) -> dict[str, Any]:
         "title": f"RL training throughput on ProduceGrasp-v0 ({steps} PPO steps, {sac_steps} SAC steps)",
         "rows": rows,
         "ratios": [{"metric": "env_steps_per_s", "baseline": "random actions (env.step)"},
-                   {"metric": "updates_per_s", "baseline": "SAC updates only (train())"}],  # fmt: skip
+                   {"metric": "updates_per_s", "baseline": "SAC updates only (train())"}],
         "figures": {
             "ppo_vs_random": ppo["steps_per_s"] / (steps / rand),
             "ppo_8_envs_vs_random": ppo8["steps_per_s"] / (steps / rand),
