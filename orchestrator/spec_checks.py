@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 from pydantic import ValidationError
 
 from orchestrator.expand import Plan, combinations, value_key
+from orchestrator.rl_spec import check as rl_training_issues
 from orchestrator.spec_errors import SpecError, SpecIssue, did_you_mean, issue
 from orchestrator.sweeps import check as sweep_issues
 from orchestrator.sweeps import resolve as resolve_sweeps
@@ -41,6 +42,7 @@ def check(spec: CampaignSpec) -> None:
     issues += _backend(spec.backend, ("backend",))
     issues += _policies(spec)
     issues += sweep_issues(spec)
+    issues += rl_training_issues(spec)
     issues += _blocks(spec)
     issues += _analysis(spec)
     issues += _sim(spec)

@@ -82,3 +82,24 @@ def test_bad_sweeps_are_located_errors(sweep: str, message: str) -> None:
         load_text(spec(sweep), "s.yaml")
     text = str(e.value)
     assert message in text and "s.yaml:12:" in text and "policies.ppo.sweep" in text
+
+
+@pytest.mark.parametrize(
+    ("train_params", "message"),
+    [
+        ("{batch_size: 64}", "needs train.params.total_timesteps"),
+        ("{total_timesteps: 0}", "total_timesteps must be an integer >= 1, got 0"),
+        ("{total_timesteps: 10, n_envs: 1.5}", "n_envs must be an integer >= 1, got 1.5"),
+        ("{total_timesteps: 10, stop: {mean_retrun: 3}}", "did you mean 'mean_return'?"),
+    ],
+)
+def test_rl_training_settings_are_checked_where_they_are_written(train_params: str, message: str) -> None:
+    text = spec("{}").replace("params: {total_timesteps: 256, batch_size: 64}", f"params: {train_params}")
+    with pytest.raises(SpecError) as e:
+        load_text(text, "s.yaml")
+    assert message in str(e.value) and "s.yaml:" in str(e.value)
+
+
+def test_swept_training_settings_are_checked_too() -> None:
+    with pytest.raises(SpecError, match=r"sweep.*total_timesteps must be an integer >= 1, got -5"):
+        load_text(spec("{train.params.total_timesteps: [100, -5]}"), "s.yaml")
