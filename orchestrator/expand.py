@@ -52,8 +52,13 @@ trained_on) -- or one pooled fit over all training objects -- with params
 ``{"policy_params", "train"}`` and ``depends_on`` the demonstration keys sorted
 by object. A policy trained without demonstrations (RL) gets fit jobs only,
 whose ``train`` also carries the ``objects``, their ``object_overrides`` and
-``sim``. Job keys also hash ``workers.policies.training.TRAINING_CODE_VERSION``
-and the engine versions (``workers.provenance.engine_versions``),
+``sim``. A policy registered with ``training="rl"`` gets one ``rl`` job, pooled
+over its ``train.objects`` (in spec order), with params ``{"policy_params",
+"objects", "object_overrides", "hyper" (the spec's train.params), "randomization",
+"sim", "seed", "resources"}`` and seed ``train.seed``; its resources are not
+hashed (they change where it runs, not what it learns). Job keys also hash
+``workers.policies.training.TRAINING_CODE_VERSION`` and the engine versions
+(``workers.provenance.engine_versions``),
 so changed training code never reuses old artifacts. ``TrialSpec.training_key``
 is the trial's fit key.
 """
@@ -207,6 +212,10 @@ class Expansion:
     jobs: list[TrainingJob]
     cells: list[Cell]
     blocks: dict[str, int] = field(default_factory=dict)
+    variants: dict[str, list[str]] = field(default_factory=dict)
+    """Policy -> its variant names (``orchestrator.sweeps``; itself when not swept)."""
+    job_policies: dict[str, list[str]] = field(default_factory=dict)
+    """Training job key -> the policy variants whose trials need its artifact."""
 
     @property
     def total(self) -> int:
@@ -221,6 +230,18 @@ class Expansion:
             "blocks": dict(self.blocks),
             "training_jobs": len(self.jobs),
             "cells": [c.to_dict() for c in self.cells],
+            "variants": {p: list(v) for p, v in self.variants.items()},
+            "jobs": [
+                {
+                    "key": j.key,
+                    "kind": j.kind,
+                    "policy_type": j.policy_type,
+                    "object": j.object,
+                    "seed": j.seed,
+                    "policies": list(self.job_policies.get(j.key, [])),
+                }
+                for j in self.jobs
+            ],
         }
         if with_trials:
             out["trials"] = [
@@ -243,15 +264,19 @@ class Expansion:
 def expand(spec: CampaignSpec) -> Expansion:
     """Every trial and training job of ``spec``, in campaign order (see module docstring)."""
     from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve, variant_names
 
-    return _Expander(spec, spec_hash(spec)).run()
+    expansion = _Expander(resolve(spec), spec_hash(spec)).run()
+    expansion.variants = variant_names(spec)
+    return expansion
 
 
 def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
     """The trials of ``expand(spec)``, same order and keys, one at a time (constant memory)."""
     from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve
 
-    expander = _Expander(spec, spec_hash(spec))
+    expander = _Expander(resolve(spec), spec_hash(spec))
     for cell, context in expander.cells():
         yield from expander._trials(cell, *context)
 
@@ -272,8 +297,9 @@ class Counts:
 def count(spec: CampaignSpec) -> Counts:
     """Trials, cells, per-block trials and training jobs of ``spec``, by arithmetic."""
     from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve
 
-    return _Expander(spec, spec_hash(spec)).count()
+    return _Expander(resolve(spec), spec_hash(spec)).count()
 
 
 class _Expander:
@@ -285,7 +311,11 @@ class _Expander:
         self.fit_keys: dict[tuple[str, str | None], str] = {}
         self.engine = engine_versions()
         self._resolved: dict[str, dict[tuple[Any, ...], tuple[dict[str, Any], dict[str, Any]]]] = {}
-        self.policy_content = {name: p.model_dump(mode="json") for name, p in spec.policies.items()}
+        # A job's resources change where it runs, not what it learns: they key nothing.
+        self.policy_content = {
+            name: p.model_dump(mode="json", exclude={"sweep": True, "train": {"resources"}})
+            for name, p in spec.policies.items()
+        }
         self.success = spec.success.to_trial()
         self.sim = spec.sim.to_trial()
         self.logging = spec.logging.model_dump(mode="json")
@@ -304,7 +334,13 @@ class _Expander:
             cells.append(cell)
             trials.extend(self._trials(cell, *context))
             blocks[cell.block] += cell.trials
-        return Expansion(self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks)
+        users: dict[str, list[str]] = {}
+        for (policy, _), key in self.fit_keys.items():
+            if key is not None and policy not in users.setdefault(key, []):
+                users[key].append(policy)
+        return Expansion(
+            self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks, job_policies=users
+        )
 
     def cells(self) -> Iterator[tuple[Cell, _CellContext]]:
         """Every cell in campaign order with (params, overrides, randomization, sim), lazily."""
@@ -523,6 +559,9 @@ class _Expander:
         memo = (policy, trained_on)
         if memo in self.fit_keys:
             return self.fit_keys[memo]
+        if kind == "rl":
+            self.fit_keys[memo] = self._rl(policy)
+            return self.fit_keys[memo]
         entry = self.spec.policies[policy]
         train = self._train_section(policy)
         objects = (
@@ -552,4 +591,28 @@ class _Expander:
             train["seed"],
         )
         self.fit_keys[memo] = key
+        return key
+
+    def _rl(self, policy: str) -> str:
+        """The one ``rl`` job of a policy trained by reinforcement learning (pooled objects)."""
+        entry = self.spec.policies[policy]
+        train = self._train_section(policy)
+        resources = entry.train.resources if entry.train is not None else None
+        objects = list(self.plan.training_objects(policy))  # spec order: the env's object list
+        params = {
+            "policy_params": dict(entry.params),
+            "objects": objects,
+            "object_overrides": {o: self.spec.objects[o].overrides() for o in objects},
+            "hyper": train["params"],
+            "randomization": train["randomization"],
+            "sim": self.sim,
+            "seed": train["seed"],
+        }
+        content = {"kind": "rl", "policy_type": entry.type, "params": params, "code": TRAINING_CODE_VERSION}
+        key = _digest(content).hex()[:KEY_HEX]
+        if key not in self.jobs:
+            # The job's seed is the spec's train.seed itself: sweeps name it ("seed=1") and
+            # RL libraries seed NumPy's legacy generator, which takes 32 bits at most.
+            job_params = {**params, "resources": resources.model_dump(mode="json") if resources else {}}
+            self.jobs[key] = TrainingJob(key, "rl", None, entry.type, job_params, (), int(train["seed"]))
         return key

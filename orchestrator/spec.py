@@ -205,6 +205,16 @@ class Randomization(_Model):
         return self.model_dump(mode="json", exclude_unset=True)
 
 
+class Resources(_Model):
+    """What one training job asks the cluster for (Ray task resources)."""
+
+    cpus: Annotated[int, Strict(), Field(ge=1, le=1024)] = 1
+    """CPU cores: the job's Ray CPUs and its torch threads."""
+    gpus: Annotated[float, Strict(), Field(ge=0, le=64)] = 0.0
+    """GPUs (fractions share one); a job asking for more than the cluster has waits, with the
+    reason in ``graspcamp status``."""
+
+
 class Training(_Model):
     """How a trainable policy is trained; its fit is cached by content, so campaigns share it."""
 
@@ -223,6 +233,8 @@ class Training(_Model):
     """Training hyperparameters passed to the fit (e.g. RL timesteps)."""
     seed: Seed = 0
     """Training seed; part of the artifact's content key."""
+    resources: Resources = Resources()
+    """Cluster resources of each training job (reinforcement learning); not part of the key."""
 
 
 class PolicyEntry(_Model):
@@ -234,6 +246,10 @@ class PolicyEntry(_Model):
     """Parameters passed to the policy's factory."""
     train: Training | None = None
     """Required for types that must be trained, refused for the others."""
+    sweep: dict[StrictStr, Annotated[tuple[Any, ...], Field(min_length=1)]] = {}
+    """Values to sweep, by path (``params.<key>``, ``train.params.<key>``, ``train.seed``):
+    one policy variant per combination, named ``name[key=value,...]`` (see
+    ``orchestrator.sweeps``); blocks naming the policy run every variant."""
 
 
 # ----------------------------------------------------------------------------- blocks
@@ -430,6 +446,14 @@ def canonical(spec: CampaignSpec) -> dict[str, Any]:
     """The spec as JSON-able data, defaults filled in, overrides as the user set them."""
     data = spec.model_dump(mode="json")
     data["objects"] = {k: v.overrides() for k, v in spec.objects.items()}
+    # Fields added later are left out while unused, so older specs keep their hash.
+    default_resources = Resources().model_dump(mode="json")
+    for entry in data["policies"].values():
+        if not entry.get("sweep"):
+            entry.pop("sweep", None)
+        train = entry.get("train")
+        if train and train.get("resources") == default_resources:
+            train.pop("resources")
     return data
 
 

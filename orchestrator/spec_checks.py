@@ -26,7 +26,10 @@ from orchestrator.conditions import (
     value_key,
 )
 from orchestrator.expand import Plan
+from orchestrator.rl_spec import check as rl_training_issues
 from orchestrator.spec_errors import SpecError, SpecIssue, did_you_mean, issue
+from orchestrator.sweeps import check as sweep_issues
+from orchestrator.sweeps import resolve as resolve_sweeps
 from workers.errors import UnknownIdError, WorkerError
 from workers.policies import POLICIES
 from workers.sim import catalog
@@ -40,7 +43,7 @@ MAX_COMBINATIONS = 1_000_000
 """Condition combinations of one block; counted by arithmetic, so refusing costs nothing."""
 MAX_AXES = 64
 """Cartesian axes of one block (each a level of the count's and the expansion's walk)."""
-TRAINING_KINDS = (None, "per_object", "pooled")
+TRAINING_KINDS = (None, "per_object", "pooled", "rl")
 
 
 def check(spec: CampaignSpec) -> None:
@@ -49,6 +52,8 @@ def check(spec: CampaignSpec) -> None:
     issues += _objects(spec)
     issues += _backend(spec.backend, ("backend",))
     issues += _policies(spec)
+    issues += sweep_issues(spec)
+    issues += rl_training_issues(spec)
     issues += _blocks(spec)
     issues += _analysis(spec)
     issues += _sim(spec)
@@ -447,11 +452,13 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
     plan = Plan(spec)
     out: list[SpecIssue] = []
     for name in spec.policies:
-        if plan.training_kind(name) == "pooled" and not plan.training_objects(name):
+        kind = plan.training_kind(name)
+        if kind in ("pooled", "rl") and not plan.training_objects(name):
             out.append(
                 issue(
                     ("policies", name),
-                    "a pooled policy needs training objects",
+                    f"a {'pooled' if kind == 'pooled' else 'reinforcement-learning'} policy "
+                    "needs training objects",
                     f"set policies.{name}.train.objects",
                 )
             )
@@ -494,15 +501,17 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
                             f"add it to policies.{policy}.train.objects or map it with trained_on",
                         )
                     )
-    total = plan.cell_count()  # arithmetic: nothing is built to count it
-    if total > MAX_TRIALS:
+    out += _comparison_overlap(spec, plan)
+    swept = any(p.sweep for p in spec.policies.values())
+    # arithmetic: nothing is built to count it
+    total = Plan(resolve_sweeps(spec)).cell_count() if swept else plan.cell_count()
+    if not out and total > MAX_TRIALS:
         out.append(
             issue(
                 ("blocks",), f"expands to {total} trials (limit {MAX_TRIALS})", "split the campaign"
             )
         )
         return out
-    out += _comparison_overlap(spec, plan)
     return out
 
 
