@@ -9,7 +9,9 @@ Metadata declared per id (read by the orchestrator's expansion, without importin
 the implementation):
 
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
-  object) or ``"pooled"`` (one fit over every training object's demonstrations).
+  object), ``"pooled"`` (one fit over every training object's demonstrations) or
+  ``"rl"`` (trained by reinforcement learning: the factory has ``train_rl(session)``).
+- ``scene``: the sim scene its trials run in (default: the produce hand's).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
 - ``implemented``: False for ids declared for the sketched campaigns of seeds
   001-004 whose workloads are not built yet; running them fails clearly.
@@ -55,6 +57,11 @@ POLICIES.register(
     "impedance-strong-v1", "workers.policies.impedance:strong", training="pooled", demonstrations="haptic"
 )
 
+# Seed 002: trained from scratch by RL on the five-finger hand; their trials run in
+# that scene (``scene`` tells the sim backend which one, see workers/sim/runner.py).
+POLICIES.register("trpo-hand-v1", "workers.policies.hand_rl:trpo_hand", training="rl", scene="five_finger")
+POLICIES.register("ppo-hand-v1", "workers.policies.hand_rl:ppo_hand", training="rl", scene="five_finger")
+
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     """Instantiate the policy of ``spec`` (cached per worker process by artifact)."""
@@ -73,9 +80,6 @@ POLICIES.register(
 POLICIES.register(
     "rlmp-sarsa-v1", "workers.policies.declared:rlmp_sarsa",
     training="per_object", demonstrations="non_haptic", implemented=False,
-)
-POLICIES.register(
-    "trpo-hand-v1", "workers.policies.declared:trpo_hand", training="pooled", implemented=False
 )
 POLICIES.register(
     "sac-portion-v1", "workers.policies.declared:sac_portion", training="pooled", implemented=False

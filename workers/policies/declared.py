@@ -1,6 +1,6 @@
-"""Policy ids declared for the sketched campaigns of seeds 001-004, not implemented yet.
+"""Policy ids declared for the sketched campaigns of seeds 001, 003 and 004, not implemented yet.
 
-They are registered (``implemented=False``) so that ``campaigns/seed00[1-4]_*.yaml``
+They are registered (``implemented=False``) so that ``campaigns/seed00[134]_*.yaml``
 validate and expand with their real structure: policies, training, objects and
 conditions. Building one raises :class:`NotImplementedPolicyError`, which the
 trial records as an error naming the seed, never as a failed grasp.
@@ -45,8 +45,6 @@ rlmp_qlearning = DeclaredPolicy(
 rlmp_sarsa = DeclaredPolicy(
     "rlmp-sarsa-v1", "001", "tactile SARSA seeded by data-glove demonstrations"
 )
-# Seed 002: TRPO with a (32, 32) MLP Gaussian policy on an anthropomorphic hand.
-trpo_hand = DeclaredPolicy("trpo-hand-v1", "002", "TRPO grasp-and-lift policy, optional touch")
 # Seed 003: SAC choosing a grasp pose and gripper width to portion a target weight.
 sac_portion = DeclaredPolicy("sac-portion-v1", "003", "SAC portioning of noodle-like food")
 # Seed 004: 13 touch-triggered wrist primitives extracted from human demonstrations.

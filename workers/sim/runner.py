@@ -87,9 +87,23 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     return env
 
 
+# Scenes other than the produce hand's, by the ``scene`` a policy type registers.
+SCENE_RUNNERS: Mapping[str, str] = {"five_finger": "workers.sim.five_finger.runner:run_hand_trial"}
+
+
 def run_sim_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
     """Run one simulated trial; raises PhysicsError when the simulation fails."""
     from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
+    from workers.policies import POLICIES
+
+    scene = POLICIES.metadata(spec.policy_type).get("scene") if spec.policy_type in POLICIES else None
+    if scene is not None:
+        import importlib
+
+        module, _, attr = SCENE_RUNNERS[scene].partition(":")
+        run: Any = getattr(importlib.import_module(module), attr)
+        result: tuple[Outcome, bytes | None] = run(spec, policy)
+        return result
 
     env = env_for(spec)
     obs, _ = env.reset(seed=spec.seed, options={"randomization": trial_randomization(spec)})

@@ -1,0 +1,105 @@
+"""trpo-hand-v1 / ppo-hand-v1: training through the RL contract, trials in the five-finger scene."""
+
+from __future__ import annotations
+
+import io
+import zipfile
+
+import numpy as np
+import pytest
+
+from workers.policies import POLICIES
+from workers.sim.five_finger.env import HandGraspEnv
+from workers.training.rl import LocalSession, RLJob
+from workers.trial import TrialSpec, run_trial
+
+SIM = {"duration_s": 1.0, "timestep_s": 0.004, "control_hz": 50.0}  # 50-step episodes
+
+
+def _job(policy_type: str = "trpo-hand-v1", touch: bool = False, **hyper: object) -> RLJob:
+    return RLJob(
+        key="k", policy_type=policy_type, objects=("sphere",),
+        policy_params={"hidden": [32, 32], "init_std": 3.0, "touch": touch},
+        hyper={"batch_size": 200, "total_timesteps": 400, "norm_episodes": 2, **hyper},
+        randomization={"sensor_noise": 0.5}, sim=SIM, seed=4,
+    )
+
+
+def _spec(artifact_touch: bool, **kw: object) -> TrialSpec:
+    base: dict[str, object] = {
+        "key": "t", "campaign": "c", "spec_hash": "h", "block": "b", "policy": "p",
+        "policy_type": "trpo-hand-v1", "object": "cuboid", "index": 0, "seed": 11,
+        "policy_params": {"touch": artifact_touch}, "sim": SIM, "success": {"min_prehensile": 3.0},
+        "logging": {"enabled": True}, "condition": {"density_scale": 2.0},
+    }
+    base.update(kw)
+    return TrialSpec(**base)  # type: ignore[arg-type]
+
+
+@pytest.fixture(scope="module")
+def trained() -> tuple[LocalSession, bytes]:
+    session = LocalSession(_job(touch=True))
+    artifact = POLICIES.load("trpo-hand-v1").train_rl(session)
+    return session, artifact
+
+
+def test_registered_as_rl_policies_of_the_five_finger_scene() -> None:
+    for pid in ("trpo-hand-v1", "ppo-hand-v1"):
+        meta = POLICIES.metadata(pid)
+        assert meta["training"] == "rl" and meta["scene"] == "five_finger"
+        assert hasattr(POLICIES.load(pid), "train_rl")
+
+
+def test_training_logs_one_point_per_update_and_normalises_observations(trained: tuple[LocalSession, bytes]) -> None:
+    session, artifact = trained
+    assert [step for step, _ in session.curve] == [200, 400]
+    assert all("mean_return" in point for _, point in session.curve)
+    policy = POLICIES.load("trpo-hand-v1")({"touch": True}, artifact)
+    model = policy.model
+    assert model.policy.action_net.in_features == 32  # hidden (32, 32)
+    assert float(model.policy.log_std.detach().exp().mean()) == pytest.approx(3.0, rel=0.2)  # init_std 3, 2 updates
+    mean = model.policy.features_extractor.mean.numpy()
+    assert mean.shape == (72,) and np.abs(mean).sum() > 0  # stats of random episodes, not zeros
+    # The zip is SB3's own: loadable without our env.
+    assert "policy.pth" in zipfile.ZipFile(io.BytesIO(artifact)).namelist()
+
+
+def test_trained_policy_acts_deterministically(trained: tuple[LocalSession, bytes]) -> None:
+    policy = POLICIES.load("trpo-hand-v1")({"touch": True}, trained[1])
+    obs, _ = HandGraspEnv(touch=True).reset(seed=0)
+    a, b = policy.act(obs), policy.act(obs)
+    assert a.shape == (16,) and np.array_equal(a, b)
+
+
+def test_a_trial_runs_in_the_hand_scene_and_is_scored(trained: tuple[LocalSession, bytes]) -> None:
+    result = run_trial(_spec(True), trained[1])
+    assert result.status == "done", result.traceback
+    out = result.outcome
+    assert out is not None and out.success is False  # 400 training steps lift nothing
+    assert out.extras["density_scale"] == 2.0 and out.extras["episode_return"] < 0
+    assert out.duration_s == pytest.approx(1.0)
+    assert result.mcap and result.mcap[:8] == b"\x89MCAP0\r\n"
+    again = run_trial(_spec(True), trained[1])
+    assert again.outcome is not None and again.outcome.extras == out.extras  # same seed, same trial
+
+
+def test_touch_mismatch_and_missing_artifact_are_errors_not_failed_grasps(
+    trained: tuple[LocalSession, bytes],
+) -> None:
+    mismatch = run_trial(_spec(False), trained[1])
+    assert mismatch.status == "errored" and "params.touch" in (mismatch.traceback or "")
+    untrained = run_trial(_spec(False), None)
+    assert untrained.status == "errored" and "needs its trained model" in (untrained.error or "")
+
+
+def test_resume_from_a_checkpoint_continues_the_same_run() -> None:
+    straight = POLICIES.load("ppo-hand-v1").train_rl(LocalSession(_job("ppo-hand-v1", minibatch_size=100)))
+    first = LocalSession(_job("ppo-hand-v1", minibatch_size=100))
+    first.stop_after_checkpoints = 1
+    POLICIES.load("ppo-hand-v1").train_rl(first)
+    resumed = LocalSession(_job("ppo-hand-v1", minibatch_size=100), resume=first.last_checkpoint)
+    final = POLICIES.load("ppo-hand-v1").train_rl(resumed)
+    obs, _ = HandGraspEnv().reset(seed=1)
+    a = POLICIES.load("ppo-hand-v1")({}, straight).act(obs)
+    b = POLICIES.load("ppo-hand-v1")({}, final).act(obs)
+    np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)

@@ -1,0 +1,186 @@
+"""Seed 002's policies: TRPO (and PPO beside it) on the five-finger hand, from scratch.
+
+``trpo-hand-v1`` follows the paper (Sec. 3): a Gaussian MLP policy with two hidden
+layers of 32 units (``params.hidden``), initial standard deviation 3.0 (``init_std``,
+in units of each actuator's half range), observations normalised with means and
+deviations measured on random episodes (``train.params.norm_episodes``, the
+paper's 1000), and ``train.params.batch_size`` environment steps per TRPO update
+(the paper's 40k-120k). ``ppo-hand-v1`` is the same network trained with PPO.
+
+The normalisation is part of the network (:class:`NormalizedObservation`, a
+features extractor holding the mean and deviation as buffers), so the model zip
+that :func:`workers.training.sb3.learn` returns is the whole artifact; trials load
+it and act with the Gaussian's mean (deterministic).
+
+Training keys (``train.params``, beside the trainer's ``total_timesteps``,
+``n_envs``, ``checkpoint_every``, ``stop``): ``batch_size``, ``norm_episodes``,
+``minibatch_size`` (the critic's SGD minibatch; SB3's ``batch_size``), and any
+keyword of the algorithm (``gamma``, ``gae_lambda``, ``target_kl``, ``learning_rate``...).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from workers.errors import WorkerError
+from workers.training.rl import TrainingSession
+
+_OWN_KEYS = {"batch_size", "norm_episodes", "minibatch_size"}
+_ALGOS = {"trpo": ("sb3_contrib", "TRPO"), "ppo": ("stable_baselines3", "PPO")}
+
+
+def _algo_class(algo: str) -> type:
+    import importlib
+
+    module, name = _ALGOS[algo]
+    cls: type = getattr(importlib.import_module(module), name)
+    return cls
+
+
+def observation_stats(env: Any, episodes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """Mean and deviation of the observations over ``episodes`` uniformly random episodes."""
+    rng = np.random.default_rng(seed)
+    total = np.zeros(env.observation_space.shape, dtype=np.float64)
+    total_sq = np.zeros_like(total)
+    n = 0
+    for e in range(max(1, int(episodes))):
+        obs, _ = env.reset(seed=seed + e)
+        done = False
+        while not done:
+            total += obs
+            total_sq += np.square(obs, dtype=np.float64)
+            n += 1
+            obs, _, terminated, truncated, _ = env.step(rng.uniform(-1.0, 1.0, env.action_space.shape))
+            done = terminated or truncated
+    mean = total / n
+    std = np.sqrt(np.maximum(total_sq / n - mean**2, 0.0))
+    # A reading that never varied under random actions (a touch sensor never hit) keeps
+    # unit scale: dividing by ~0 would blow it up the first time it fires.
+    std = np.where(std < 1e-3, 1.0, std)
+    return mean.astype(np.float32), std.astype(np.float32)
+
+
+def NormalizedObservation(observation_space: Any, mean: list[float], std: list[float]) -> Any:
+    """An SB3 features extractor computing ``(obs - mean) / std`` (built lazily: torch)."""
+    return _extractor_class()(observation_space, mean, std)
+
+
+_EXTRACTOR: type | None = None
+
+
+def _extractor_class() -> type:
+    global _EXTRACTOR
+    if _EXTRACTOR is None:
+        import torch
+        from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+        class _Normalize(BaseFeaturesExtractor):
+            def __init__(self, observation_space: Any, mean: list[float], std: list[float]) -> None:
+                super().__init__(observation_space, features_dim=int(observation_space.shape[0]))
+                self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+                self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
+
+            def forward(self, obs: Any) -> Any:
+                return torch.clamp((obs - self.mean) / self.std, -10.0, 10.0)
+
+        _EXTRACTOR = _Normalize
+    return _EXTRACTOR
+
+
+class HandRLPolicy:
+    """A trained hand policy acting in trials: the Gaussian's mean, deterministic."""
+
+    def __init__(self, model: Any, touch: bool) -> None:
+        self.model = model
+        self.touch = touch
+
+    def reset(self, context: Mapping[str, Any]) -> None:
+        size = context.get("observation_size")
+        expected = int(self.model.observation_space.shape[0])
+        if size is not None and int(size) != expected:
+            raise WorkerError(
+                f"the trained model sees {expected} observations, the trial's env gives {size}",
+                hint="the policy's params.touch must match the one it was trained with",
+            )
+
+    def act(self, observation: Any) -> np.ndarray:
+        action, _ = self.model.predict(np.asarray(observation, dtype=np.float32), deterministic=True)
+        return np.asarray(action, dtype=np.float64)
+
+
+@dataclass(frozen=True, slots=True)
+class HandRLFactory:
+    """The registered factory: ``factory(params, artifact)`` for trials, ``train_rl`` for jobs."""
+
+    id: str
+    algo: str
+
+    def __call__(self, params: Mapping[str, Any], artifact: bytes | None) -> HandRLPolicy:
+        from workers.training.sb3 import load_policy
+
+        if artifact is None:
+            raise WorkerError(f"policy type {self.id!r} needs its trained model",
+                              hint="give the policy entry a 'train:' section; the campaign trains it first")
+        return HandRLPolicy(load_policy(_algo_class(self.algo), artifact), bool(params.get("touch", False)))
+
+    def train_rl(self, session: TrainingSession) -> bytes:
+        """Train from scratch (or from ``session.resume``) and return the model zip."""
+        from workers.sim.five_finger.env import HandGraspEnv
+        from workers.sim.five_finger.runner import env_kwargs
+        from workers.training.sb3 import algorithm_kwargs, learn
+
+        job = session.job
+        params, hyper = dict(job.policy_params), dict(job.hyper)
+        kwargs = env_kwargs(job.sim, params)
+        randomization = dict(job.randomization)
+
+        def make_env(rank: int) -> HandGraspEnv:
+            return HandGraspEnv(job.objects, randomization=randomization, **kwargs)
+
+        n_envs = int(hyper.get("n_envs", 1))
+        batch = int(hyper.get("batch_size", 80_000))
+        if batch < n_envs * 2:
+            raise WorkerError(f"train.params.batch_size={batch} is smaller than 2 steps per env",
+                              hint="batch_size is the environment steps per update (the paper: 40000-120000)")
+        hyper.setdefault("checkpoint_every", batch)  # one curve point per update
+        job_hyper = {k: v for k, v in hyper.items() if k not in _OWN_KEYS}
+        session_view = _HyperOverride(session, job_hyper)
+        algo_kwargs = algorithm_kwargs(job_hyper)
+        algo_kwargs["n_steps"] = batch // n_envs
+        algo_kwargs["batch_size"] = int(hyper.get("minibatch_size", min(batch, 4096)))
+        hidden = [int(h) for h in params.get("hidden", (32, 32))]
+        policy_kwargs: dict[str, Any] = {
+            "net_arch": {"pi": hidden, "vf": hidden},
+            "log_std_init": math.log(float(params.get("init_std", 3.0))),
+        }
+        if session.resume is None and int(hyper.get("norm_episodes", 1000)) > 0:
+            probe = make_env(0)
+            mean, std = observation_stats(probe, int(hyper.get("norm_episodes", 1000)), job.seed)
+            probe.close()
+            policy_kwargs |= {"features_extractor_class": NormalizedObservation,
+                              "features_extractor_kwargs": {"mean": mean.tolist(), "std": std.tolist()},
+                              "share_features_extractor": True}
+        algo_kwargs["policy_kwargs"] = policy_kwargs
+        return learn(session_view, _algo_class(self.algo), make_env, algo_kwargs=algo_kwargs)
+
+
+class _HyperOverride:
+    """The session with ``job.hyper`` replaced (our defaults filled in, our own keys removed)."""
+
+    def __init__(self, session: TrainingSession, hyper: Mapping[str, Any]) -> None:
+        import dataclasses
+
+        self._session = session
+        self.job = dataclasses.replace(session.job, hyper=dict(hyper))
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._session, name)
+
+
+trpo_hand = HandRLFactory("trpo-hand-v1", "trpo")
+ppo_hand = HandRLFactory("ppo-hand-v1", "ppo")
