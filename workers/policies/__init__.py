@@ -13,6 +13,9 @@ the implementation):
   ``"rl"`` (trained by reinforcement learning: the factory has ``train_rl(session)``).
 - ``scene``: the sim scene its trials run in (default: the produce hand's).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
+- ``training="rl"``: one reinforcement-learning job per policy (pooled over its
+  ``train.objects``); the factory has ``train_rl(session) -> bytes`` (see
+  ``workers.training.rl``).
 - ``implemented``: False for ids declared for the sketched campaigns of seeds
   001-004 whose workloads are not built yet; running them fails clearly.
 """
@@ -61,6 +64,10 @@ POLICIES.register(
 # that scene (``scene`` tells the sim backend which one, see workers/sim/runner.py).
 POLICIES.register("trpo-hand-v1", "workers.policies.hand_rl:trpo_hand", training="rl", scene="five_finger")
 POLICIES.register("ppo-hand-v1", "workers.policies.hand_rl:ppo_hand", training="rl", scene="five_finger")
+
+
+# Trained by reinforcement learning (workers.training): PPO on the grasping env.
+POLICIES.register("ppo-grasp-v1", "workers.policies.ppo_grasp:PPOGrasp", training="rl")
 
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
