@@ -37,6 +37,7 @@ BENCHMARKS = (
     "orchestration",
     "trial_efficiency",
     "sim_speed",
+    "hand_speed",
     "policy_inference",
     "mcap_log",
     "campaign",

@@ -51,6 +51,7 @@ from workers.sim.randomize import Randomization
 DEFAULT_RANDOMIZATION: Mapping[str, Any] = {"pose_jitter_m": 0.04}
 N_PROPRIO = 2 * len(JOINTS) + 3  # 53
 N_TOUCH = len(TOUCH_SENSORS)  # 19
+_SENSOR_BIT = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 def _noise_unit() -> dict[str, np.ndarray]:
@@ -220,7 +221,12 @@ class HandGraspEnv(gym.Env[np.ndarray, np.ndarray]):
         a = np.clip(np.asarray(action, dtype=np.float64), -1.0, 1.0)
         m, d = self.model, self.data
         d.ctrl[:] = self._mid + a * self._half
-        mujoco.mj_step(m, d, nstep=self.frame_skip)
+        # Touch is read once per control step: sensors are skipped on the substeps before.
+        if self.frame_skip > 1:
+            m.opt.disableflags |= _SENSOR_BIT
+            mujoco.mj_step(m, d, nstep=self.frame_skip - 1)
+            m.opt.disableflags &= ~_SENSOR_BIT
+        mujoco.mj_step(m, d)
         self._steps += 1
         info: dict[str, Any] = {}
         if not np.all(np.isfinite(d.qpos)) or d.warning[int(mujoco.mjtWarning.mjWARN_BADQACC)].number > 0:
