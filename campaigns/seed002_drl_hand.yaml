@@ -9,7 +9,7 @@
 #                   (return and average grip force vs density)
 #   noise           Fig. 2c: trained with noise sigma 1, with and without touch,
 #                   tested at noise 0-2 (return vs noise)
-# The paper's numbers ship beside it: seed002_reference.yaml.
+# The paper's numbers ship beside it: campaigns/reference/seed002_drl_hand.yaml.
 # A lab-cluster campaign (about 345 M training steps, see BENCHMARKS.md for the
 # wall time on N cores); campaigns/seed002_drl_hand_reduced.yaml runs here.
 #

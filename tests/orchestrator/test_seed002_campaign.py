@@ -20,7 +20,6 @@ from orchestrator.reporting import write_campaign_reports
 from orchestrator.scheduler import run_campaign
 from orchestrator.store import Store
 
-pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("ray_local")]
 CAMPAIGNS = Path(__file__).resolve().parents[2] / "campaigns"
 
 
@@ -43,6 +42,25 @@ def _tiny(tmp_path: Path) -> Path:
     return path
 
 
+def test_the_reference_names_the_campaigns_blocks_and_policies() -> None:
+    spec = yaml.safe_load((CAMPAIGNS / "seed002_drl_hand.yaml").read_text())
+    ref = yaml.safe_load((CAMPAIGNS / "reference" / "seed002_drl_hand.yaml").read_text())
+    blocks = {b["name"]: b for b in spec["blocks"]}
+    assert ref["campaign"] == spec["name"]
+    table1 = ref["table1_batch_size"]
+    for row in table1["rows"]:
+        for name in row["policies"]:
+            assert spec["policies"][name]["train"]["params"]["batch_size"] == row["batch_size"]
+            assert name in blocks[table1["block"]]["policies"]
+    table2 = ref["table2_generalization"]
+    assert {r["object"] for r in table2["rows"]} == set(blocks[table2["block"]]["objects"])
+    assert set(table2["columns"]) == set(blocks[table2["block"]]["policies"])
+    for fig in ("fig2a_density_return", "fig2b_density_force", "fig2c_noise"):
+        assert ref[fig]["block"] in blocks
+
+
+@pytest.mark.slow
+@pytest.mark.usefixtures("ray_local")
 def test_tiny_seed002_campaign_trains_runs_and_reports(graspcamp_home: Path, tmp_path: Path) -> None:
     path = _tiny(tmp_path)
     with Store() as store:
