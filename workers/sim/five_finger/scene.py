@@ -30,7 +30,10 @@ if TYPE_CHECKING:
     import mujoco
 
 TABLE_HALF = 0.25  # the table top inside the walls is 50 x 50 cm
-WALL_HEIGHT = 0.08
+WALL_HEIGHT = 0.08  # the visible (green) walls
+# Above them, transparent walls and a lid keep a knocked or thrown object in the box:
+# an object that leaves the table makes D_op (and the reach penalty) unbounded.
+ENCLOSURE_HEIGHT = 0.5
 HAND_MOUNT = (-0.06, 0.0, 0.20)  # palm centre at rest, 20 cm above the table
 # Slide ranges relative to the mount: the palm can reach the whole walled table
 # and come down until the fingers touch it.
@@ -107,6 +110,12 @@ def scene_xml(obj: ObjectSpec, options: SceneOptions | None = None) -> str:
     )):
         ET.SubElement(world, "geom", name=f"wall_{i}", type="box", pos=_fmt(x, y, WALL_HEIGHT / 2),
                       size=_fmt(hx, hy, WALL_HEIGHT / 2), rgba="0.3 0.7 0.3 1", attrib=static)
+        upper = (ENCLOSURE_HEIGHT - WALL_HEIGHT) / 2
+        ET.SubElement(world, "geom", name=f"glass_{i}", type="box", pos=_fmt(x, y, WALL_HEIGHT + upper),
+                      size=_fmt(hx, hy, upper), rgba="0 0 0 0", group="4", attrib=static)
+    ET.SubElement(world, "geom", name="lid", type="box", pos=_fmt(0, 0, ENCLOSURE_HEIGHT + 0.01),
+                  size=_fmt(TABLE_HALF + 0.02, TABLE_HALF + 0.02, 0.01), rgba="0 0 0 0", group="4",
+                  attrib=static)
     rest_z = obj.resting_half_extents_m[2]
     body = ET.SubElement(world, "body", name="object", pos=_fmt(*OBJECT_XY, rest_z),
                          quat=_fmt(*_euler_quat(obj.euler_deg)))
