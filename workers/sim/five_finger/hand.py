@@ -112,7 +112,7 @@ SensorHook = Callable[[HookContext], None]
 
 @dataclass(frozen=True)
 class HandOptions:
-    """Variants of the hand (part of every compiled-model cache key).
+    """Variants of the hand (hashable: part of every compiled-model cache key; hooks by identity).
 
     Attributes:
         fingertip_taxels: ``(rows, cols)`` of touch taxels on each distal pad, or None.
@@ -123,10 +123,6 @@ class HandOptions:
     fingertip_taxels: tuple[int, int] | None = None
     sensor_hooks: tuple[SensorHook, ...] = field(default_factory=tuple)
     actuator_kp: tuple[float, float, float] = (400.0, 6.0, 1.5)
-
-    def key(self) -> str:
-        hooks = ",".join(getattr(h, "__qualname__", repr(h)) for h in self.sensor_hooks)
-        return f"taxels={self.fingertip_taxels};kp={self.actuator_kp};hooks={hooks}"
 
 
 def _fmt(*values: float) -> str:
@@ -215,7 +211,7 @@ def build_hand(
 
 
 def _palm_touch(palm: ET.Element, sensor: ET.Element) -> None:
-    hx, hy, hz = PALM_HALF
+    hz = PALM_HALF[2]
     zones = {  # (x, y) centre and (half x, half y) of each zone on the palm's underside
         "palm_thumb": ((-0.01, 0.025), (0.025, 0.017)),
         "palm_center": ((0.02, 0.0), (0.025, 0.042)),
@@ -226,7 +222,6 @@ def _palm_touch(palm: ET.Element, sensor: ET.Element) -> None:
         _sub(palm, "site", name=f"S_{zone}", type="box", pos=_fmt(x, y, -hz), size=_fmt(sx, sy, 0.004),
              rgba="0.2 0.6 1 0.2")
         _sub(sensor, "touch", name=f"touch_{zone}", site=f"S_{zone}")
-    del hx, hy
 
 
 def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Element,
