@@ -9,7 +9,9 @@ Metadata declared per id (read by the orchestrator's expansion, without importin
 the implementation):
 
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
-  object) or ``"pooled"`` (one fit over every training object's demonstrations).
+  object), ``"pooled"`` (one fit over every training object's demonstrations) or
+  ``"rl"`` (trained by reinforcement learning: the factory has ``train_rl(session)``).
+- ``scene``: the sim scene its trials run in (default: the produce hand's).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
 - ``training="rl"``: one reinforcement-learning job per policy (pooled over its
   ``train.objects``); the factory has ``train_rl(session) -> bytes`` (see
@@ -63,9 +65,16 @@ POLICIES.register(
 # no-primitive baseline that closes the hand where it was touched.
 POLICIES.register(
     "touch-primitives-v1", "workers.policies.touch_primitives:touch_primitives",
-    training="pooled", demonstrations="softhand_handle",
+    training="pooled", demonstrations="softhand_handle", scene="soft_handover",
 )
-POLICIES.register("touch-close-v1", "workers.policies.touch_primitives:touch_close", training=None)
+POLICIES.register(
+    "touch-close-v1", "workers.policies.touch_primitives:touch_close", training=None,
+    scene="soft_handover",
+)
+# Seed 002: trained from scratch by RL on the five-finger hand; their trials run in
+# that scene (``scene`` tells the sim backend which one, see workers/sim/runner.py).
+POLICIES.register("trpo-hand-v1", "workers.policies.hand_rl:trpo_hand", training="rl", scene="five_finger")
+POLICIES.register("ppo-hand-v1", "workers.policies.hand_rl:ppo_hand", training="rl", scene="five_finger")
 
 
 # Trained by reinforcement learning (workers.training): PPO on the grasping env.
@@ -89,9 +98,6 @@ POLICIES.register(
 POLICIES.register(
     "rlmp-sarsa-v1", "workers.policies.declared:rlmp_sarsa",
     training="per_object", demonstrations="non_haptic", implemented=False,
-)
-POLICIES.register(
-    "trpo-hand-v1", "workers.policies.declared:trpo_hand", training="pooled", implemented=False
 )
 POLICIES.register(
     "sac-portion-v1", "workers.policies.declared:sac_portion", training="pooled", implemented=False

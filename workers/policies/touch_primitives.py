@@ -30,7 +30,7 @@ from workers.errors import WorkerError
 
 PARAMS = {"contact_threshold_g": 0.5, "window_samples": 30, "reject_dps": 15.0}
 SCENE = "soft_handover"
-"""The sim scene these policies run in (the runner dispatches on it)."""
+"""The sim scene these policies run in (also their registry metadata, which the runner reads)."""
 
 
 def _params(params: Mapping[str, Any]) -> dict[str, float]:

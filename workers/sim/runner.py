@@ -87,18 +87,30 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     return env
 
 
+# Scenes other than the produce hand's, by the ``scene`` a policy type registers.
+SCENE_RUNNERS: Mapping[str, str] = {
+    "five_finger": "workers.sim.five_finger.runner:run_hand_trial",
+    "soft_handover": "workers.sim.soft_hand.runner:run_handover_trial",
+}
+
+
 def run_sim_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
     """Run one simulated trial; raises PhysicsError when the simulation fails.
 
-    A policy that names another scene (``policy.scene``, e.g. seed 004's
-    ``soft_handover``) runs there instead of the produce-grasping env.
+    A policy type registered with another ``scene`` (seed 002's ``five_finger``, seed
+    004's ``soft_handover``) runs there instead of the produce-grasping env.
     """
     from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
+    from workers.policies import POLICIES
 
-    if getattr(policy, "scene", None) == "soft_handover":
-        from workers.sim.soft_hand.runner import run_handover_trial
+    scene = POLICIES.metadata(spec.policy_type).get("scene") if spec.policy_type in POLICIES else None
+    if scene is not None:
+        import importlib
 
-        return run_handover_trial(spec, policy)
+        module, _, attr = SCENE_RUNNERS[scene].partition(":")
+        run: Any = getattr(importlib.import_module(module), attr)
+        result: tuple[Outcome, bytes | None] = run(spec, policy)
+        return result
 
     env = env_for(spec)
     obs, _ = env.reset(seed=spec.seed, options={"randomization": trial_randomization(spec)})
