@@ -1,39 +1,53 @@
-# Sketch of seed 003 ("Autonomous Grasping of Deformable Objects with Deep
-# Reinforcement Learning: A Study on Spaghetti Manipulation", Sec. 5.2): SAC with
-# and without data augmentation, trained for 5000 episodes to grasp 50 g of
-# boiled spaghetti; evaluated in two trials of 100 grasps each.
-# Not sketched: the generalization to champon, udon and soba noodles (50 grasps
-# each), which needs those foods in the object catalog.
-# The policy type is declared but not implemented yet: this validates and expands.
+# Seed 003 ("Autonomous Grasping of Deformable Objects with Deep Reinforcement
+# Learning: A Study on Spaghetti Manipulation", Robotics 2025, 14, 113), at the
+# paper's scale: SAC with and without data augmentation, each trained for 5000
+# episodes to grasp 50 g of boiled spaghetti (Sec. 5.2), evaluated in two trials
+# of 100 grasps (Table 3); the augmented model then grasps champon, udon and soba,
+# 50 grasps each (Table 4). A random policy on the same scenes is the floor that
+# shows learning is real. Scene: workers/sim/portioning (a tray of lumped strand
+# bundles on a scale, a ray-cast depth view); policy: workers/policies/sac_portion.py.
+# The paper's numbers: seed003_spaghetti.reference.json beside this file.
+# Cost here (2 shared cores): see BENCHMARKS.md / bench/seed003_portioning.py; the
+# reduced campaign seed003_spaghetti_reduced.yaml runs in minutes.
 name: seed003_spaghetti
-description: SAC portioning of 50 g of spaghetti, with vs without augmentation.
+description: SAC portioning of 50 g of spaghetti, with vs without augmentation (seed 003).
 seed: 3
 backend: sim
 
-objects:
-  spaghetti:
+objects: [spaghetti, champon, udon, soba]
 
 policies:
   sac_augmented:
     type: sac-portion-v1
-    params: {augmentation: true, target_weight_g: 50.0}
+    params: &task {augmentation: true, target_weight_g: 50.0, sigma_g: 5.0, tolerance_g: 5.0}
+    # Algorithm 1: SAC updates every 99 grasps; the spaghetti was replaced every
+    # 1000 grasps (the env's replenish_every default).
     train: {objects: [spaghetti], params: &sac {episodes: 5000, update_every: 99}}
   sac_baseline:
     type: sac-portion-v1
-    params: {augmentation: false, target_weight_g: 50.0}
+    params: {augmentation: false, target_weight_g: 50.0, sigma_g: 5.0, tolerance_g: 5.0}
     train: {objects: [spaghetti], params: *sac}
+  random:
+    type: random-portion-v1
+    params: {target_weight_g: 50.0}
 
 blocks:
   - name: evaluation
-    policies: [sac_augmented, sac_baseline]
+    description: Table 3, each model in two trials of 100 grasps; the random floor on the same scenes.
+    policies: [sac_augmented, sac_baseline, random]
     objects: [spaghetti]
     trials: 100
     conditions:
       cartesian:
         trial_set: [1, 2]    # "each trained model was tested over two trials"
+  - name: generalization
+    description: Table 4, the augmented model on other noodles, 50 grasps each.
+    policies: [sac_augmented, random]
+    objects: [udon, champon, soba]
+    trials: 50
 
-# The paper reports mean weight, its deviation and percent error; a grasp within
-# 5 g of the target (an estimate: the paper does not give its tolerance) counts.
+# A grasp within 5 g of the target counts (an estimate: the paper gives no
+# tolerance); the report's main figures are the weights themselves.
 success:
   min_prehensile: 0.0
   target_weight_g: 50.0
@@ -41,4 +55,7 @@ success:
 
 analysis:
   comparisons:
-    - {a: sac_augmented, b: sac_baseline, test: mcnemar, pair_by: cell}
+    - {a: sac_augmented, b: sac_baseline, test: mcnemar, pair_by: cell, blocks: [evaluation]}
+    - {a: sac_augmented, b: random, test: mcnemar, pair_by: cell, blocks: [evaluation]}
+
+logging: {enabled: true}

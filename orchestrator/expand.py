@@ -139,7 +139,7 @@ class Plan:
         self._default_training: tuple[str, ...] | None = None
 
     def training_kind(self, policy: str) -> str | None:
-        """None (untrained), ``per_object`` or ``pooled``."""
+        """None (untrained), ``per_object``, ``pooled`` or ``rl`` (trained once, like pooled)."""
         kind: str | None = self.metadata[policy].get("training")
         return kind
 
@@ -489,7 +489,7 @@ class _Expander:
                 "object_overrides": {o: self.spec.objects[o].overrides() for o in objects},
                 "sim": self.sim,
             }
-        if kind == "pooled":
+        if kind in ("pooled", "rl"):  # an RL job trains once, on its training objects
             fit_train["objects"] = objects
         params = {"policy_params": dict(entry.params), "train": fit_train}
         key = self._add(

@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from orchestrator.spec import Block, CampaignSpec, Conditions
 
 MAX_TRIALS = 5_000_000
-TRAINING_KINDS = (None, "per_object", "pooled")
+TRAINING_KINDS = (None, "per_object", "pooled", "rl")
 
 
 def check(spec: CampaignSpec) -> None:
@@ -406,7 +406,7 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
     plan = Plan(spec)
     out: list[SpecIssue] = []
     for name in spec.policies:
-        if plan.training_kind(name) == "pooled" and not plan.training_objects(name):
+        if plan.training_kind(name) in ("pooled", "rl") and not plan.training_objects(name):
             out.append(
                 issue(
                     ("policies", name),

@@ -9,7 +9,9 @@ Metadata declared per id (read by the orchestrator's expansion, without importin
 the implementation):
 
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
-  object) or ``"pooled"`` (one fit over every training object's demonstrations).
+  object), ``"pooled"`` (one fit over every training object's demonstrations) or
+  ``"rl"`` (trained by reinforcement learning: the factory's ``train_rl(session)``,
+  see workers/training/rl.py).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
 - ``implemented``: False for ids declared for the sketched campaigns of seeds
   001-004 whose workloads are not built yet; running them fails clearly.
@@ -56,6 +58,11 @@ POLICIES.register(
 )
 
 
+# Seed 003's portioning: SAC over a depth view and a scale, and its random floor.
+POLICIES.register("sac-portion-v1", "workers.policies.sac_portion:sac_portion", training="rl")
+POLICIES.register("random-portion-v1", "workers.policies.sac_portion:random_portion", training=None)
+
+
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     """Instantiate the policy of ``spec`` (cached per worker process by artifact)."""
     factory = POLICIES.load(spec.policy_type)
@@ -63,7 +70,7 @@ def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     return policy
 
 
-# --- Declared-only ids of the sketched campaigns of seeds 001-004 (engineer A, spec owner).
+# --- Declared-only ids of the sketched campaigns of seeds 001, 002 and 004 (engineer A, spec owner).
 # Registered so those campaigns validate and expand; building one raises
 # NotImplementedPolicyError (see workers/policies/declared.py) until its workload lands.
 POLICIES.register(
@@ -76,9 +83,6 @@ POLICIES.register(
 )
 POLICIES.register(
     "trpo-hand-v1", "workers.policies.declared:trpo_hand", training="pooled", implemented=False
-)
-POLICIES.register(
-    "sac-portion-v1", "workers.policies.declared:sac_portion", training="pooled", implemented=False
 )
 POLICIES.register(
     "touch-primitives-v1", "workers.policies.declared:touch_primitives",

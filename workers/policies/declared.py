@@ -47,8 +47,6 @@ rlmp_sarsa = DeclaredPolicy(
 )
 # Seed 002: TRPO with a (32, 32) MLP Gaussian policy on an anthropomorphic hand.
 trpo_hand = DeclaredPolicy("trpo-hand-v1", "002", "TRPO grasp-and-lift policy, optional touch")
-# Seed 003: SAC choosing a grasp pose and gripper width to portion a target weight.
-sac_portion = DeclaredPolicy("sac-portion-v1", "003", "SAC portioning of noodle-like food")
 # Seed 004: 13 touch-triggered wrist primitives extracted from human demonstrations.
 touch_primitives = DeclaredPolicy(
     "touch-primitives-v1", "004", "touch-triggered grasp primitives of a soft hand"

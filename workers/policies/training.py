@@ -80,6 +80,8 @@ def _fit(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:
         raise WorkerError(f"fit job {job.key}: no policy_type")
     factory: Any = POLICIES.load(job.policy_type)
     fit = getattr(factory, "fit", None)
+    if fit is None and hasattr(factory, "train_rl"):
+        return _train_rl_in_process(job, factory)
     if fit is None:
         raise WorkerError(
             f"policy {job.policy_type!r} has nothing to fit",
@@ -96,6 +98,27 @@ def _fit(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:
         train=fit_hyperparameters(params.get("train")),
         seed=job.seed,
     )
+    return result
+
+
+def _train_rl_in_process(job: TrainingJob, factory: Any) -> bytes:
+    """An RL policy's training as a plain fit job: in this process, checkpoints in memory.
+
+    The scheduler's durable RL jobs (checkpoints in the artifact store, resume after
+    a crash, curves in the store) replace this path; until then a campaign with an
+    RL policy still runs end to end, only without resume.
+    """
+    from workers.training.rl import LocalSession, RLJob
+
+    params = dict(job.params)
+    train = dict(params.get("train") or {})
+    rl_job = RLJob(
+        key=job.key, policy_type=str(job.policy_type), objects=tuple(train.get("objects") or ()),
+        policy_params=dict(params.get("policy_params") or {}), hyper=fit_hyperparameters(train),
+        randomization=dict(train.get("randomization") or {}), sim=dict(train.get("sim") or {}),
+        seed=job.seed, cpus=1,
+    )
+    result: bytes = factory.train_rl(LocalSession(rl_job))
     return result
 
 

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from workers.errors import WorkerError
+from workers.registry import Registry
 from workers.sim.randomize import Randomization
 from workers.sim.scoring import score_trial
 from workers.trial import Outcome, TrialSpec
@@ -87,9 +88,21 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     return env
 
 
+SCENES = Registry("sim scene", "graspcamp.sim_scenes")
+"""Scenes other than the produce table, by the ``sim_scene`` a policy declares: a
+policy with ``sim_scene = "portioning"`` runs in seed 003's tray scene."""
+SCENES.register("portioning", "workers.sim.portioning.trial:run_portioning_trial")
+
+
 def run_sim_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
     """Run one simulated trial; raises PhysicsError when the simulation fails."""
     from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
+
+    scene = getattr(policy, "sim_scene", None)
+    if scene is not None:
+        run_scene = SCENES.load(scene)
+        result: tuple[Outcome, bytes | None] = run_scene(spec, policy)
+        return result
 
     env = env_for(spec)
     obs, _ = env.reset(seed=spec.seed, options={"randomization": trial_randomization(spec)})

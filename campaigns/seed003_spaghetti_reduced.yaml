@@ -1,0 +1,48 @@
+# Seed 003 at a budget that runs on two shared cores in minutes (full scale:
+# seed003_spaghetti.yaml). Same scene, policies, reward and blocks; training is
+# cut from 5000 episodes to 40 and evaluation from 2 x 100 grasps to 2 x 8, so
+# this shows the machinery end to end, not the paper's findings (what a longer
+# run learnt is in the report of bench/seed003_portioning.py).
+name: seed003_spaghetti_reduced
+description: Seed 003 portioning, reduced budget (machinery check).
+seed: 3
+backend: sim
+
+objects: [spaghetti, champon, udon, soba]
+
+policies:
+  sac_augmented:
+    type: sac-portion-v1
+    params: {augmentation: true, target_weight_g: 50.0, sigma_g: 5.0, tolerance_g: 5.0, scene: {max_grasps: 3}}
+    train: {objects: [spaghetti], params: &sac {episodes: 40, update_every: 20, learning_starts: 20, checkpoint_every: 60}}
+  sac_baseline:
+    type: sac-portion-v1
+    params: {augmentation: false, target_weight_g: 50.0, sigma_g: 5.0, tolerance_g: 5.0, scene: {max_grasps: 3}}
+    train: {objects: [spaghetti], params: *sac}
+  random:
+    type: random-portion-v1
+    params: {target_weight_g: 50.0}
+
+blocks:
+  - name: evaluation
+    policies: [sac_augmented, sac_baseline, random]
+    objects: [spaghetti]
+    trials: 8
+    conditions:
+      cartesian:
+        trial_set: [1, 2]
+  - name: generalization
+    policies: [sac_augmented, random]
+    objects: [udon, champon, soba]
+    trials: 4
+
+success:
+  min_prehensile: 0.0
+  target_weight_g: 50.0
+  weight_tolerance_g: 5.0
+
+analysis:
+  comparisons:
+    - {a: sac_augmented, b: sac_baseline, test: mcnemar, pair_by: cell, blocks: [evaluation]}
+
+logging: {enabled: true}
