@@ -116,16 +116,23 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="bench/out/seed003")
+    ap.add_argument("--trained", help="a folder with sac_augmented.zip and sac_baseline.zip: skip training")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
     cost = measure_cost(args.cost_grasps, args.seed)
     print("cost", json.dumps(cost), flush=True)
-    with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        futures = [pool.submit(train, n, aug, args.grasps, args.update_every, args.seed)
-                   for n, aug in (("sac_augmented", True), ("sac_baseline", False))]
-        trained = [f.result() for f in futures]
+    if args.trained:
+        saved = json.loads((Path(args.trained) / "trained.json").read_text())
+        trained = [{**t, "artifact": (Path(args.trained) / f"{t['name']}.zip").read_bytes()} for t in saved]
+    else:
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            futures = [pool.submit(train, n, aug, args.grasps, args.update_every, args.seed)
+                       for n, aug in (("sac_augmented", True), ("sac_baseline", False))]
+            trained = [f.result() for f in futures]
+        (out / "trained.json").write_text(json.dumps(
+            [{k: v for k, v in t.items() if k != "artifact"} for t in trained]))
     artifacts = {t["name"]: t["artifact"] for t in trained}
     for t in trained:
         (out / f"{t['name']}.zip").write_bytes(t["artifact"])

@@ -124,7 +124,8 @@ def paired_error_test(
     else:
         res = wilcoxon(ea, eb)
         stat, p = float(res.statistic), float(res.pvalue)
-    mean = (lambda xs: sum(xs) / len(xs) if xs else float("nan"))
+    def mean(xs):
+        return (sum(xs) / len(xs) if xs else float("nan"))
     return PairedErrorTest(a, b, len(shared), mean(ea), mean(eb), stat, p)
 
 

@@ -281,7 +281,9 @@ def test_sketch_campaigns_expand_with_their_papers_counts() -> None:
     assert counts["seed004_touch_primitives"]["handover"] == 22 * 29 * 3 == 1914
     assert counts["seed001_rlmp"] == {"rl": 6 * 4 * 20}
     assert counts["seed002_drl_hand"]["generalization"] == 2 * 7 * 125
-    assert counts["seed003_spaghetti"] == {"evaluation": 2 * 2 * 100}
+    # Table 3: three policies (two SAC models and the random floor) x 2 trial sets x 100;
+    # Table 4: the augmented model and the floor on udon, champon, soba, 50 grasps each.
+    assert counts["seed003_spaghetti"] == {"evaluation": 3 * 2 * 100, "generalization": 2 * 3 * 50}
 
 
 def test_quickstart_is_small_with_a_two_by_two_transfer() -> None:

@@ -20,7 +20,7 @@ from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from torch import nn
 
 
-class DepthWeightsExtractor(BaseFeaturesExtractor):  # type: ignore[misc]
+class DepthWeightsExtractor(BaseFeaturesExtractor):
     """``image`` (uint8, scaled to [0, 1] by SB3) through a CNN, ``weights`` through a linear layer.
 
     Args:
@@ -31,8 +31,9 @@ class DepthWeightsExtractor(BaseFeaturesExtractor):  # type: ignore[misc]
 
     def __init__(self, observation_space: spaces.Dict, image_features: int = 64, weight_features: int = 16) -> None:
         super().__init__(observation_space, features_dim=image_features + weight_features)
-        image_space = observation_space["image"]
-        channels = int(image_space.shape[0])
+        image_shape = tuple(observation_space["image"].shape or ())
+        weights_shape = tuple(observation_space["weights"].shape or ())
+        channels = int(image_shape[0])
         self.cnn = nn.Sequential(
             nn.Conv2d(channels, 16, kernel_size=5, stride=2, padding=2), nn.ReLU(),
             nn.Conv2d(16, 32, kernel_size=3, stride=2, padding=1), nn.ReLU(),
@@ -40,9 +41,9 @@ class DepthWeightsExtractor(BaseFeaturesExtractor):  # type: ignore[misc]
             nn.Flatten(),
         )
         with torch.no_grad():
-            n_flat = int(self.cnn(torch.zeros(1, *image_space.shape)).shape[1])
+            n_flat = int(self.cnn(torch.zeros(1, *image_shape)).shape[1])
         self.image_head = nn.Sequential(nn.Linear(n_flat, image_features), nn.ReLU())
-        self.weights_head = nn.Sequential(nn.Linear(int(observation_space["weights"].shape[0]), weight_features), nn.ReLU())
+        self.weights_head = nn.Sequential(nn.Linear(int(weights_shape[0]), weight_features), nn.ReLU())
 
     def forward(self, observations: dict[str, Any]) -> torch.Tensor:
         image = self.image_head(self.cnn(observations["image"].float()))

@@ -106,7 +106,7 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.augmentation = bool(augmentation)
         self.scene = PortioningScene(bundle_for(noodle, tray_load_g, bundles), bundles)
         rows, cols = IMAGE_HW
-        self.observation_space = spaces.Dict({
+        self.observation_space = spaces.Dict({  # type: ignore[assignment]
             "image": spaces.Box(0, 255, (2, rows, cols), dtype=np.uint8),
             "weights": spaces.Box(0.0, 5.0, (2,), dtype=np.float32),
         })
@@ -171,8 +171,8 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
     def action_pixel(self, action: np.ndarray) -> tuple[int, int]:
         """The image pixel of an action's (p_x, p_y), moved onto the noodle mask."""
         rows, cols = IMAGE_HW
-        col = int(round((float(action[0]) + 1.0) / 2.0 * (cols - 1)))
-        row = int(round((float(action[1]) + 1.0) / 2.0 * (rows - 1)))
+        col = round((float(action[0]) + 1.0) / 2.0 * (cols - 1))
+        row = round((float(action[1]) + 1.0) / 2.0 * (rows - 1))
         mask = self._height > MASK_MIN_HEIGHT_M
         if not mask[row, col] and mask.any():
             rr, cc = np.nonzero(mask)

@@ -19,10 +19,13 @@ another with the strand's catalog friction plus ``STICKINESS``. (MuJoCo's adhesi
 actuators were tried and dropped: they also pull the noodles onto the tray, and
 that pull reads on the force-sensor scale as extra weight, tens of grams.)
 
-The grasped weight is quantised by the bundle mass (~3 g for spaghetti at the
-default 48 bundles, 0.6 sigma of the 5 g allowable error); `bench/` compares the
-grasped-weight statistics of this scene with one of twice as many, half as heavy
-bundles to show what the lumping changes.
+The default tray (``SCENE_DEFAULTS`` of the env: 44 bundles, 300 g, the paper's
+batch) makes a spaghetti bundle 6.8 g, about 14 real 10.5-cm strand sections side
+by side, 7.8 mm thick. Lifted bundles are whole, but the scale reads continuous
+weights because a bundle that still touches the pile is partly carried by it.
+What the lumping does to the grasped-weight statistics is measured, not assumed:
+``bench/seed003_portioning.py --lumping`` compares random grasps in this tray and
+in one of twice as many bundles half as heavy.
 """
 
 from __future__ import annotations

@@ -280,7 +280,7 @@ class PortioningScene:
 
     def _read_scale(self, seconds: float) -> float:
         """Step for ``seconds`` and return the scale's mean reading over them (a settled scale)."""
-        n = max(int(round(seconds / TIMESTEP_S)), 1)
+        n = max(round(seconds / TIMESTEP_S), 1)
         total = 0.0
         for _ in range(n):
             self._step()
@@ -373,7 +373,7 @@ class PortioningScene:
 
     def _close(self, seconds: float) -> None:
         start = float(self.data.ctrl[0])
-        n = max(int(round(seconds / TIMESTEP_S)), 1)
+        n = max(round(seconds / TIMESTEP_S), 1)
         for i in range(n):
             self._set_fingers(start * (1 - (i + 1) / n))
             self._step()
@@ -381,7 +381,7 @@ class PortioningScene:
     def _open(self, seconds: float) -> None:
         """Open to the release travel gradually: a snap open flings strands out of the tray."""
         start = float(self.data.ctrl[0])
-        n = max(int(round(seconds / TIMESTEP_S)), 1)
+        n = max(round(seconds / TIMESTEP_S), 1)
         for i in range(n):
             self._set_fingers(start + (RELEASE_HALF_M - start) * (i + 1) / n)
             self._step()
@@ -396,7 +396,7 @@ class PortioningScene:
             self._step()
 
     def _run(self, seconds: float) -> None:
-        for _ in range(max(int(round(seconds / TIMESTEP_S)), 1)):
+        for _ in range(max(round(seconds / TIMESTEP_S), 1)):
             self._step()
 
     def _step(self) -> None:

@@ -1,0 +1,71 @@
+"""Portioning results: the paper's table columns, histograms, and the paired |error| test against scipy."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.stats import wilcoxon
+
+from results.portioning import beside_reference, paired_error_test, weight_histogram, weight_table
+
+REFERENCE = Path(__file__).resolve().parents[2] / "campaigns" / "seed003_spaghetti.reference.json"
+
+
+def _records() -> list[dict]:
+    rng = np.random.default_rng(0)
+    out = []
+    for tset in (1, 2):
+        for seed in range(12):
+            for policy, (mu, sd) in {"sac_augmented": (50, 5), "sac_baseline": (44, 15)}.items():
+                out.append({"policy": policy, "object": "spaghetti", "condition": {"trial_set": tset},
+                            "seed": 100 * tset + seed, "grasped_weight_g": float(rng.normal(mu, sd))})
+    out.append({"policy": "sac_baseline", "object": "spaghetti", "condition": {"trial_set": 1}, "seed": 1,
+                "grasped_weight_g": None})  # an errored trial is skipped
+    return out
+
+
+def test_table_has_the_papers_columns() -> None:
+    recs = _records()
+    rows = weight_table(recs, 50.0, 5.0)
+    assert [(r.policy, r.trial_set) for r in rows] == [
+        ("sac_augmented", "1"), ("sac_baseline", "1"), ("sac_augmented", "2"), ("sac_baseline", "2")]
+    ws = [r["grasped_weight_g"] for r in recs if r["policy"] == "sac_baseline"
+          and r["condition"]["trial_set"] == 1 and r["grasped_weight_g"] is not None]
+    row = rows[1]
+    assert row.n == 12 and row.mean_g == pytest.approx(np.mean(ws))
+    assert row.sd_g == pytest.approx(np.std(ws, ddof=1))  # the sample standard deviation
+    assert row.percent_error == pytest.approx(abs(np.mean(ws) - 50) / 50 * 100)
+    # The paper's own row: 50.2408 g -> 0.4816 % error.
+    one = weight_table([{"policy": "p", "object": "o", "grasped_weight_g": 50.2408}], 50.0, 5.0)[0]
+    assert one.percent_error == pytest.approx(0.4816)
+
+
+def test_histogram_counts_every_weight_once() -> None:
+    recs = _records()
+    hist = weight_histogram(recs, [0, 45, 55, 200])
+    assert sum(hist["sac_augmented"]) == 24 and sum(hist["sac_baseline"]) == 24
+    assert weight_histogram([{"policy": "p", "grasped_weight_g": 200.0}], [0, 100, 200]) == {"p": [0, 1]}
+
+
+def test_paired_error_test_matches_scipy_on_shared_scenes() -> None:
+    recs = _records()
+    t = paired_error_test(recs, "sac_augmented", "sac_baseline", 50.0)
+    key = lambda r: (r["condition"]["trial_set"], r["seed"])  # noqa: E731
+    a = {key(r): abs(r["grasped_weight_g"] - 50) for r in recs if r["policy"] == "sac_augmented"}
+    b = {key(r): abs(r["grasped_weight_g"] - 50) for r in recs
+         if r["policy"] == "sac_baseline" and r["grasped_weight_g"] is not None}
+    shared = sorted(set(a) & set(b))
+    ref = wilcoxon([a[k] for k in shared], [b[k] for k in shared])
+    assert t.pairs == 24 and t.p_value == pytest.approx(ref.pvalue) and t.statistic == pytest.approx(ref.statistic)
+    assert t.mean_abs_error_a < t.mean_abs_error_b
+
+
+def test_reference_rows_stand_beside_ours() -> None:
+    reference = json.loads(REFERENCE.read_text())
+    rows = weight_table(_records(), 50.0, 5.0)
+    side = beside_reference(rows, reference)
+    assert len(side) == 7 and side[0]["mean_g"] == pytest.approx(50.2408)
+    assert side[0]["ours"] is rows[0] and side[-1]["ours"] is None  # soba was not in these records

@@ -1,0 +1,88 @@
+"""Seed 003's portioning scene: lumping, the scale, the depth view, grasps that weigh what they lift."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from workers.errors import WorkerError
+from workers.sim.catalog import get_object
+from workers.sim.portioning.noodles import SEGMENT_LENGTH_M, SEGMENTS, bundle_for
+from workers.sim.portioning.scene import IMAGE_HW, MAX_WEIGHT_G
+
+SMALL = {"bundles": 14, "tray_load_g": 100.0}
+
+
+def test_noodles_are_sourced_strands_in_the_papers_order() -> None:
+    radius = {n: get_object(n if n != "spaghetti" else "spaghetti_strand").size_m[0]
+              for n in ("spaghetti", "champon", "udon", "soba")}
+    # Sec. 5.2: champon thicker than spaghetti, udon between, soba the thinnest.
+    assert radius["soba"] < radius["spaghetti"] < radius["udon"] < radius["champon"]
+    for n in ("spaghetti_strand", "champon", "udon", "soba"):
+        o = get_object(n)
+        assert o.shape == "capsule" and o.sources and 1000 < o.density_kg_m3 < 1200
+
+
+def test_a_bundle_keeps_the_strands_mass_per_length() -> None:
+    b = bundle_for("udon", 300.0, 40)
+    strand = get_object("udon")
+    per_m = strand.mass_kg / (2 * strand.size_m[1])
+    assert b.mass_kg == pytest.approx(0.3 / 40)
+    assert b.lump * per_m * SEGMENTS * SEGMENT_LENGTH_M == pytest.approx(b.mass_kg)
+    assert b.radius_m == pytest.approx(strand.size_m[0] * np.sqrt(b.lump))
+
+
+def test_a_non_noodle_is_refused_with_the_noodles_named() -> None:
+    with pytest.raises(WorkerError, match="not a noodle strand") as e:
+        bundle_for("navel_orange", 100.0, 10)
+    assert "udon" in e.value.hint
+
+
+@pytest.fixture(scope="module")
+def env():  # type: ignore[no-untyped-def]
+    from workers.sim.portioning.env import PortioningEnv
+
+    e = PortioningEnv("spaghetti", **SMALL)
+    e.reset(seed=4)
+    return e
+
+
+def test_the_scale_reads_the_pile_and_the_camera_sees_it(env) -> None:  # type: ignore[no-untyped-def]
+    scene = env.scene
+    # The force sensor under the tray, not a sum of masses: it must agree with the bodies.
+    assert scene.last_weight_g == pytest.approx(scene.tray_mass_g(), abs=3.0)
+    assert scene.last_weight_g == pytest.approx(SMALL["tray_load_g"], abs=3.0)
+    obs = env._observe()
+    assert obs["image"].shape == (2, *IMAGE_HW) and obs["image"].dtype == np.uint8
+    depth, mask = obs["image"][0], obs["image"][1]
+    assert 0.3 < (mask > 0).mean() <= 1.0 and depth.max() > 20
+    assert obs["weights"][1] == pytest.approx(scene.last_weight_g / SMALL["tray_load_g"], rel=1e-5)
+
+
+def test_grasped_weight_is_what_the_scale_lost_and_depends_on_the_grasp(env) -> None:  # type: ignore[no-untyped-def]
+    env.reset(options={"new_pile": True})
+    _, reward_small, _, _, small = env.step(np.array([0.0, 0.0, -1.0, -1.0]))  # shallow, narrow
+    g = env.last_grasp
+    assert g.grasped_g == pytest.approx(min(abs(g.weight_before_g - g.weight_after_g), MAX_WEIGHT_G))
+    assert reward_small == pytest.approx(np.exp(-((small["grasped_g"] - 50.0) ** 2) / 50.0))
+    env.reset(options={"new_pile": True})
+    _, _, _, _, big = env.step(np.array([0.0, 0.0, 1.0, 1.0]))  # deep, wide
+    assert big["grasped_g"] > small["grasped_g"] + 5.0
+    assert 0.0 <= small["grasped_g"] <= MAX_WEIGHT_G
+
+
+def test_off_mask_pixels_move_onto_the_noodles(env) -> None:  # type: ignore[no-untyped-def]
+    env._height = np.zeros(IMAGE_HW)
+    env._height[5, 7] = 0.02
+    assert env.action_pixel(np.array([1.0, 1.0, 0.0, 0.0])) == (5, 7)
+
+
+def test_augmentation_changes_what_the_agent_sees_not_the_scene() -> None:
+    from workers.sim.portioning.env import PortioningEnv
+
+    plain = PortioningEnv("spaghetti", **SMALL)
+    aug = PortioningEnv("spaghetti", augmentation=True, **SMALL)
+    a, _ = plain.reset(seed=9)
+    b, _ = aug.reset(seed=9)
+    assert plain.scene.last_weight_g == pytest.approx(aug.scene.last_weight_g)
+    assert not np.array_equal(a["image"], b["image"]) and a["weights"][1] != b["weights"][1]
