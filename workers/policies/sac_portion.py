@@ -171,7 +171,8 @@ class SACPortionFactory:
             envs.append(env)
             return env
 
-        budget = _EpisodeBudget(session, replace(job, hyper=hyper), episodes, envs)
+        # Campaign job seeds are 63-bit; SB3 seeds numpy's legacy generator (< 2**32).
+        budget = _EpisodeBudget(session, replace(job, hyper=hyper, seed=job.seed % 2**31), episodes, envs)
         return learn(budget, SAC, make_env, policy="MultiInputPolicy", algo_kwargs=sac_kwargs)
 
 
