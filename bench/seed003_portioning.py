@@ -40,20 +40,47 @@ def measure_cost(grasps: int, seed: int = 0) -> dict[str, float]:
     pile_s = time.perf_counter() - t0
     rng = np.random.default_rng(seed)
     sim0 = env.scene.sim_time_s
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     weights = []
     for _ in range(grasps):
         _, _, term, trunc, info = env.step(rng.uniform(-1, 1, 4))
         weights.append(info["grasped_g"])
         if term or trunc:
             env.reset()
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     sim = env.scene.sim_time_s - sim0
+    # CPU seconds do not depend on how many others share the cores; wall seconds do.
     return {
-        "grasps": grasps, "wall_s_per_grasp": wall / grasps, "sim_s_per_grasp": sim / grasps,
+        "grasps": grasps, "wall_s_per_grasp": wall / grasps, "cpu_s_per_grasp": cpu / grasps,
+        "sim_s_per_grasp": sim / grasps, "mujoco_steps_per_cpu_s": sim / TIMESTEP_S / cpu,
         "mujoco_steps_per_s": sim / TIMESTEP_S / wall, "pile_wall_s": pile_s,
         "random_mean_g": float(np.mean(weights)), "random_sd_g": float(np.std(weights, ddof=1)),
     }
+
+
+def lumping_check(grasps: int, seed: int = 0) -> dict[str, Any]:
+    """The same random grasps in the default tray and in one of twice as many, half as heavy bundles.
+
+    Each grasp starts from a fresh pile of the same seed in both trays, so the two
+    columns differ only by the lumping; their means and SDs say what it changes.
+    """
+    import numpy as np
+
+    from workers.sim.portioning.env import SCENE_DEFAULTS, PortioningEnv
+
+    rng = np.random.default_rng(seed)
+    actions = rng.uniform(-1, 1, (grasps, 4))
+    out: dict[str, Any] = {}
+    base = int(SCENE_DEFAULTS["bundles"])
+    for bundles in (base, 2 * base):
+        env = PortioningEnv("spaghetti", bundles=bundles)
+        weights, t0 = [], time.perf_counter()
+        for i, a in enumerate(actions):
+            env.reset(seed=seed + i, options={"new_pile": True})
+            weights.append(env.step(a)[4]["grasped_g"])
+        out[str(bundles)] = {"mean_g": float(np.mean(weights)), "sd_g": float(np.std(weights, ddof=1)),
+                             "weights": weights, "wall_s_per_grasp": (time.perf_counter() - t0) / grasps}
+    return out
 
 
 def train(name: str, augmentation: bool, grasps: int, update_every: int, seed: int) -> dict[str, Any]:
@@ -69,9 +96,10 @@ def train(name: str, augmentation: bool, grasps: int, update_every: int, seed: i
         seed=seed, cpus=1,
     )
     session = LocalSession(job)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     artifact = sac_portion.train_rl(session)
-    return {"name": name, "artifact": artifact, "curve": session.curve, "wall_s": time.perf_counter() - t0}
+    return {"name": name, "artifact": artifact, "curve": session.curve, "wall_s": time.perf_counter() - t0,
+            "cpu_s": time.process_time() - c0}
 
 
 def _params(augmentation: bool) -> dict[str, Any]:
@@ -116,6 +144,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="bench/out/seed003")
+    ap.add_argument("--lumping", type=int, default=0, help="also compare N random grasps at 2x the bundles")
     ap.add_argument("--trained", help="a folder with sac_augmented.zip and sac_baseline.zip: skip training")
     args = ap.parse_args()
     out = Path(args.out)
@@ -123,6 +152,11 @@ def main() -> None:
 
     cost = measure_cost(args.cost_grasps, args.seed)
     print("cost", json.dumps(cost), flush=True)
+    if args.lumping:
+        lumping = lumping_check(args.lumping, args.seed)
+        (out / "lumping.json").write_text(json.dumps(lumping, indent=1))
+        print("lumping", json.dumps({k: {kk: vv for kk, vv in v.items() if kk != "weights"}
+                                     for k, v in lumping.items()}), flush=True)
     if args.trained:
         saved = json.loads((Path(args.trained) / "trained.json").read_text())
         trained = [{**t, "artifact": (Path(args.trained) / f"{t['name']}.zip").read_bytes()} for t in saved]
@@ -172,11 +206,16 @@ def report(rows: list[dict[str, Any]], cost: dict[str, float], trained: list[dic
     full_eval_trials = 3 * 2 * 100 + 2 * 3 * 50
     per_trial = eval_wall * args.workers / max(len(rows), 1)
     train_per_grasp = sum(t["wall_s"] for t in trained) / (2 * args.grasps)
+    train_cpu_per_grasp = sum(t.get("cpu_s", float("nan")) for t in trained) / (2 * args.grasps)
     mean_episode = _mean_episode_length(trained)
     projection = {
         "train_wall_s_per_grasp_incl_sac": train_per_grasp,
         "mean_episode_grasps_at_end": mean_episode,
-        "full_training_core_hours": 2 * 5000 * mean_episode * train_per_grasp / 3600,
+        "train_cpu_s_per_grasp_incl_sac": train_cpu_per_grasp,
+        "full_training_wall_hours_here": 2 * 5000 * mean_episode * train_per_grasp / 3600,
+        "full_training_cpu_hours": 2 * 5000 * mean_episode * train_cpu_per_grasp / 3600,
+        "full_evaluation_cpu_hours_at_cost_figure": full_eval_trials * (cost.get("cpu_s_per_grasp", float("nan"))
+                                                                        + cost["pile_wall_s"]) / 3600,
         "eval_wall_s_per_trial": per_trial,
         "full_evaluation_core_hours": full_eval_trials * per_trial / 3600,
     }
