@@ -35,9 +35,9 @@ def measure_cost(grasps: int, seed: int = 0) -> dict[str, float]:
     from workers.sim.portioning.scene import TIMESTEP_S
 
     env = PortioningEnv("spaghetti")
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     env.reset(seed=seed)
-    pile_s = time.perf_counter() - t0
+    pile_s, pile_cpu = time.perf_counter() - t0, time.process_time() - c0
     rng = np.random.default_rng(seed)
     sim0 = env.scene.sim_time_s
     t0, c0 = time.perf_counter(), time.process_time()
@@ -53,7 +53,7 @@ def measure_cost(grasps: int, seed: int = 0) -> dict[str, float]:
     return {
         "grasps": grasps, "wall_s_per_grasp": wall / grasps, "cpu_s_per_grasp": cpu / grasps,
         "sim_s_per_grasp": sim / grasps, "mujoco_steps_per_cpu_s": sim / TIMESTEP_S / cpu,
-        "mujoco_steps_per_s": sim / TIMESTEP_S / wall, "pile_wall_s": pile_s,
+        "mujoco_steps_per_s": sim / TIMESTEP_S / wall, "pile_wall_s": pile_s, "pile_cpu_s": pile_cpu,
         "random_mean_g": float(np.mean(weights)), "random_sd_g": float(np.std(weights, ddof=1)),
     }
 
@@ -214,8 +214,8 @@ def report(rows: list[dict[str, Any]], cost: dict[str, float], trained: list[dic
         "train_cpu_s_per_grasp_incl_sac": train_cpu_per_grasp,
         "full_training_wall_hours_here": 2 * 5000 * mean_episode * train_per_grasp / 3600,
         "full_training_cpu_hours": 2 * 5000 * mean_episode * train_cpu_per_grasp / 3600,
-        "full_evaluation_cpu_hours_at_cost_figure": full_eval_trials * (cost.get("cpu_s_per_grasp", float("nan"))
-                                                                        + cost["pile_wall_s"]) / 3600,
+        "full_evaluation_cpu_hours_at_cost_figure": full_eval_trials * (cost["cpu_s_per_grasp"] + cost["pile_cpu_s"])
+                                                                        / 3600,
         "eval_wall_s_per_trial": per_trial,
         "full_evaluation_core_hours": full_eval_trials * per_trial / 3600,
     }
