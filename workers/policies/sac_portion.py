@@ -167,7 +167,7 @@ class SACPortionFactory:
         envs: list[PortioningEnv] = []
 
         def make_env(rank: int) -> PortioningEnv:
-            env = PortioningEnv(noodle, **task.env_kwargs(training=True))
+            env = PortioningEnv(noodle, recover_physics=True, **task.env_kwargs(training=True))
             envs.append(env)
             return env
 

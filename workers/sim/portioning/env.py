@@ -37,7 +37,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from workers.errors import WorkerError
+from workers.errors import PhysicsError, WorkerError
 from workers.sim.portioning.noodles import bundle_for
 from workers.sim.portioning.scene import (
     IMAGE_HW,
@@ -71,6 +71,9 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         max_grasps: attempts per episode before truncation.
         replenish_every: grasps between fresh piles.
         augmentation: augment the observations (training).
+        recover_physics: on a physics failure (MuJoCo's bad-qacc reset) start a fresh
+            pile and truncate the episode instead of raising (training: one bad step
+            must not end a run; trials raise, so the failure is an error, not a grasp).
     """
 
     metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
@@ -88,6 +91,7 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         max_grasps: int = int(SCENE_DEFAULTS["max_grasps"]),
         replenish_every: int = int(SCENE_DEFAULTS["replenish_every"]),
         augmentation: bool = False,
+        recover_physics: bool = False,
     ) -> None:
         if not (0 < target_g < MAX_WEIGHT_G) or sigma_g <= 0 or tolerance_g <= 0 or max_grasps < 1:
             raise WorkerError(
@@ -104,6 +108,8 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.max_grasps = int(max_grasps)
         self.replenish_every = int(replenish_every)
         self.augmentation = bool(augmentation)
+        self.recover_physics = bool(recover_physics)
+        self.physics_errors = 0
         self.scene = PortioningScene(bundle_for(noodle, tray_load_g, bundles), bundles)
         rows, cols = IMAGE_HW
         self.observation_space = spaces.Dict({  # type: ignore[assignment]
@@ -145,8 +151,20 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         insert = (a[2] + 1.0) / 2.0 * INSERT_MAX_M
         lo, hi = WIDTH_RANGE_M
         width = lo + (a[3] + 1.0) / 2.0 * (hi - lo)
-        grasp = self.scene.grasp(x, y, insert, width, surface)
-        self.scene.drop(self.np_random)
+        try:
+            grasp = self.scene.grasp(x, y, insert, width, surface)
+            self.scene.drop(self.np_random)
+        except PhysicsError:
+            if not self.recover_physics:
+                raise
+            # Training goes on from a fresh pile; the failed attempt earns nothing.
+            self.physics_errors += 1
+            self.scene.new_pile(self.np_random)
+            self._grasps_on_pile = 0
+            self._last_grasp_g = 0.0
+            info = {"grasped_g": 0.0, "error_g": -self.target_g, "is_success": False, "physics_error": True,
+                    "tray_g": self.scene.last_weight_g, "pixel": (row, col), "insert_m": insert, "width_m": width}
+            return self._observe(), 0.0, False, True, info
         self.last_grasp = grasp
         self._grasps_on_pile += 1
         self._episode_grasps += 1

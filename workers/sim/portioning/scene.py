@@ -6,8 +6,9 @@ sensor is the scale (weight of the tray and of everything resting on it, minus
 the tray's own tare). A table plane below catches what falls out. The gripper is
 a mocap base (the arm, position-controlled) carrying two fingers on slide joints
 along x, each driven by a force-limited position actuator (the stepper-driven
-fingers of the paper, soft-tipped), with a small inward hook at each tip as the
-paper's fingers have. Fingers touch noodles only (never the tray).
+fingers of the paper), each plate ending in an inward bend (``HOOK_M``) that slides
+under the strands, as the paper's curved fingertips do (Fig. 11). Fingers touch
+noodles only, never the tray: they may pass through its walls near the edges.
 
 A grasp (:meth:`PortioningScene.grasp`) is the paper's motion (Fig. 17) with the
 transits shortened: open to the width above the pile, descend to the insertion
@@ -54,8 +55,9 @@ RELEASE_HALF_M = 0.09
 """Finger travel when releasing: wide enough that no bundle can bridge the two hooks."""
 INSERT_MAX_M = 0.03
 """Deepest insertion below the surface. The paper's fingers go down to 1 cm, about
-four layers of 2.3 mm strands; a lumped bundle is sqrt(lump) ~ 3.4 times as thick
-(workers.sim.portioning.noodles), so the same four layers are 3 cm here."""
+four layers of 2.3 mm strands; a lumped bundle is sqrt(lump) ~ 3.7 times as thick
+(workers.sim.portioning.noodles, at the default 300 g tray), so the same four
+layers are about 3 cm here."""
 LIFT_M = 0.05
 FREE_DAMPING = 1.0e-3
 """Viscous damping of every bundle's free motion (N s/m): the water film's drag, and
@@ -71,8 +73,6 @@ class GraspResult:
     Attributes:
         weight_before_g / weight_after_g: scale readings (noodles only, tare removed).
         grasped_g: ``|before - after|`` clipped to [0, 200] (the paper's w_grasp).
-        held_g: mass of the bundles above the tray rim at the weighing pose, from
-            the simulator's bodies: a check on the scale, never shown to the agent.
         x_m, y_m, z_m: where the finger tips went (z: tip height above the floor).
         width_m: finger opening before closing.
         sim_time_s: simulated seconds of the grasp.
@@ -81,7 +81,6 @@ class GraspResult:
     weight_before_g: float
     weight_after_g: float
     grasped_g: float
-    held_g: float
     x_m: float
     y_m: float
     z_m: float
@@ -339,9 +338,8 @@ class PortioningScene:
         self._move_to((x, y, tip_z + LIFT_M), speed=LIFT_SPEED)
         self._run(0.08)  # let the portion stop swinging before it is weighed
         after = self._read_scale(0.08)
-        held = self._held_g()
         grasped = float(np.clip(abs(before - after), 0.0, MAX_WEIGHT_G))
-        return GraspResult(before, after, grasped, held, x, y, tip_z, width, self.sim_time_s - t0)
+        return GraspResult(before, after, grasped, x, y, float(tip_z), width, self.sim_time_s - t0)
 
     def drop(self, rng: np.random.Generator, settle_s: float = 0.2) -> tuple[float, float]:
         """Carry what is held to a random drop pose over the tray, release it, let it settle."""
@@ -405,10 +403,6 @@ class PortioningScene:
         self.sim_time_s += TIMESTEP_S
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
             raise PhysicsError("portioning scene: MuJoCo reset the simulation (bad qacc)")
-
-    def _held_g(self) -> float:
-        z = self.data.xpos[self._segments][:, 2]
-        return float((z > WALL_HEIGHT_M).sum()) * self.bundle.segment_mass_kg * 1000.0
 
 
 __all__ = ["IMAGE_HW", "MAX_WEIGHT_G", "TRAY_HALF_XY", "GraspResult", "PortioningScene"]
