@@ -9,10 +9,11 @@ Metadata declared per id (read by the orchestrator's expansion, without importin
 the implementation):
 
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
-  object), ``"pooled"`` (one fit over every training object's demonstrations) or
-  ``"rl"`` (trained by reinforcement learning: the factory's ``train_rl(session)``,
-  see workers/training/rl.py).
+  object) or ``"pooled"`` (one fit over every training object's demonstrations).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
+- ``training="rl"``: one reinforcement-learning job per policy (pooled over its
+  ``train.objects``); the factory has ``train_rl(session) -> bytes`` (see
+  ``workers.training.rl``).
 - ``implemented``: False for ids declared for the sketched campaigns of seeds
   001-004 whose workloads are not built yet; running them fails clearly.
 """
@@ -58,6 +59,8 @@ POLICIES.register(
 )
 
 
+# Trained by reinforcement learning (workers.training): PPO on the grasping env.
+POLICIES.register("ppo-grasp-v1", "workers.policies.ppo_grasp:PPOGrasp", training="rl")
 # Seed 003's portioning: SAC over a depth view and a scale, and its random floor.
 POLICIES.register("sac-portion-v1", "workers.policies.sac_portion:sac_portion", training="rl")
 POLICIES.register("random-portion-v1", "workers.policies.sac_portion:random_portion", training=None)
