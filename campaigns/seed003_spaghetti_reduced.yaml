@@ -1,8 +1,10 @@
-# Seed 003 at a budget that runs on two shared cores in minutes (full scale:
+# Seed 003 at a budget that runs on two cores in minutes (full scale:
 # seed003_spaghetti.yaml). Same scene, policies, reward and blocks; training is
-# cut from 5000 episodes to 40 and evaluation from 2 x 100 grasps to 2 x 8, so
-# this shows the machinery end to end, not the paper's findings (what a longer
-# run learnt is in the report of bench/seed003_portioning.py).
+# cut from 5000 episodes to 40 (at most 120 grasps, ~2 CPU-minutes per model) and
+# evaluation from 2 x 100 grasps to 2 x 8 (72 trials, ~2 CPU-minutes); on a
+# machine shared by many, wall time is CPU time times the load. This shows the
+# machinery end to end, not the paper's findings: at this budget SAC has not
+# learnt the 50 g portion (BENCHMARKS.md, seed 003).
 name: seed003_spaghetti_reduced
 description: Seed 003 portioning, reduced budget (machinery check).
 seed: 3
