@@ -36,21 +36,36 @@ class WeightRow:
     success_rate: float
 
 
-def _weight(record: Mapping[str, Any]) -> float | None:
-    w = record.get("grasped_weight_g")
+def _get(record: Any, name: str) -> Any:
+    """A field of a plain mapping or of a :class:`~results.records.TrialRecord`."""
+    return record.get(name) if isinstance(record, Mapping) else getattr(record, name, None)
+
+
+def _weight(record: Any) -> float | None:
+    if _get(record, "state") not in (None, "done"):
+        return None
+    w = _get(record, "grasped_weight_g")
     if w is None:
-        w = (record.get("extras") or {}).get("grasped_weight_g")
+        w = (_get(record, "extras") or {}).get("grasped_weight_g")
     return None if w is None else float(w)
 
 
-def _trial_set(record: Mapping[str, Any]) -> str:
-    cond = record.get("condition") or {}
-    value = cond.get("trial_set") if isinstance(cond, Mapping) else None
-    return "all" if value is None else str(value)
+def _condition(record: Any) -> dict[str, str]:
+    """The condition as axis -> value text, from a mapping or a ``a=1,b=x`` label."""
+    cond = _get(record, "condition") or {}
+    if isinstance(cond, Mapping):
+        return {str(k): str(v) for k, v in cond.items()}
+    if cond in ("", "-"):
+        return {}
+    return dict(part.split("=", 1) for part in str(cond).split(",") if "=" in part)
+
+
+def _trial_set(record: Any) -> str:
+    return _condition(record).get("trial_set", "all")
 
 
 def weight_table(
-    records: Iterable[Mapping[str, Any]], target_g: float, tolerance_g: float, *, by_trial_set: bool = True
+    records: Iterable[Any], target_g: float, tolerance_g: float, *, by_trial_set: bool = True
 ) -> list[WeightRow]:
     """Mean, sample SD and percent error of the grasped weight per group, in first-seen order."""
     groups: dict[tuple[str, str, str], list[float]] = {}
@@ -58,7 +73,7 @@ def weight_table(
         w = _weight(r)
         if w is None:
             continue
-        key = (str(r["policy"]), str(r["object"]), _trial_set(r) if by_trial_set else "all")
+        key = (str(_get(r, "policy")), str(_get(r, "object")), _trial_set(r) if by_trial_set else "all")
         groups.setdefault(key, []).append(w)
     rows = []
     for (policy, obj, tset), ws in groups.items():
@@ -71,7 +86,7 @@ def weight_table(
 
 
 def weight_histogram(
-    records: Iterable[Mapping[str, Any]], edges: Sequence[float]
+    records: Iterable[Any], edges: Sequence[float]
 ) -> dict[str, list[int]]:
     """Counts of grasped weights per policy in the bins ``[edges[i], edges[i+1])`` (last bin closed)."""
     out: dict[str, list[int]] = {}
@@ -79,7 +94,7 @@ def weight_histogram(
         w = _weight(r)
         if w is None:
             continue
-        counts = out.setdefault(str(r["policy"]), [0] * (len(edges) - 1))
+        counts = out.setdefault(str(_get(r, "policy")), [0] * (len(edges) - 1))
         for i in range(len(edges) - 1):
             last = i == len(edges) - 2
             if edges[i] <= w < edges[i + 1] or (last and w == edges[-1]):
@@ -102,19 +117,18 @@ class PairedErrorTest:
 
 
 def paired_error_test(
-    records: Iterable[Mapping[str, Any]], a: str, b: str, target_g: float, *, object: str | None = None
+    records: Iterable[Any], a: str, b: str, target_g: float, *, object: str | None = None
 ) -> PairedErrorTest:
     """Pair a's and b's trials on the same scene (object, condition, seed) and test |error|."""
     from scipy.stats import wilcoxon
 
     errors: dict[str, dict[tuple[Any, ...], float]] = {a: {}, b: {}}
     for r in records:
-        policy = str(r["policy"])
+        policy = str(_get(r, "policy"))
         w = _weight(r)
-        if policy not in errors or w is None or (object is not None and r["object"] != object):
+        if policy not in errors or w is None or (object is not None and _get(r, "object") != object):
             continue
-        cond = r.get("condition") or {}
-        scene = (str(r["object"]), tuple(sorted(dict(cond).items())), int(r["seed"]))
+        scene = (str(_get(r, "object")), tuple(sorted(_condition(r).items())), _get(r, "seed"))
         errors[policy][scene] = abs(w - target_g)
     shared = sorted(set(errors[a]) & set(errors[b]))
     ea = [errors[a][s] for s in shared]
@@ -155,9 +169,10 @@ def markdown_report(
     for r in rows:
         lines.append(f"| {r.policy} | {r.object} | {r.trial_set} | {r.n} | {r.mean_g:.1f} | {r.sd_g:.1f} | "
                      f"{r.percent_error:.1f} | {r.success_rate:.0%} |")
-    lines += ["", "Beside the paper (Tables 3 and 4):", "",
-              "| table | policy | cell | paper mean +- SD (g), % error | ours mean +- SD (g), % error |",
-              "|---|---|---|---|---|"]
+    if reference:
+        lines += ["", "Beside the paper (Tables 3 and 4):", "",
+                  "| table | policy | cell | paper mean +- SD (g), % error | ours mean +- SD (g), % error |",
+                  "|---|---|---|---|---|"]
     for ref in reference:
         cell = f"trial {ref['trial_set']}" if ref["table"] == 3 else ref["object"]
         o = ref["ours"]
@@ -176,7 +191,41 @@ def markdown_report(
     return "\n".join(lines) + "\n"
 
 
+HISTOGRAM_EDGES = (0, 10, 20, 30, 40, 45, 50, 55, 60, 70, 80, 100, 200)
+
+
+def campaign_section(records: Sequence[Any]) -> str | None:
+    """The portioning section of a campaign report, or None when no trial grasped a weight.
+
+    The target is read back from the trials themselves (``grasped_weight_g -
+    weight_error_g`` of the outcome extras); every pair of policies that met the
+    same scenes is tested on |error|.
+    """
+    weighed = [r for r in records if _weight(r) is not None]
+    if not weighed:
+        return None
+    extras = _get(weighed[0], "extras") or {}
+    if "weight_error_g" not in extras:
+        return None
+    target = float(_weight(weighed[0]) or 0.0) - float(extras["weight_error_g"])
+    tolerance = 5.0
+    rows = weight_table(weighed, target, tolerance)
+    hist = weight_histogram(weighed, HISTOGRAM_EDGES)
+    policies = list(dict.fromkeys(str(_get(r, "policy")) for r in weighed))
+    tests = [paired_error_test(weighed, a, b, target) for i, a in enumerate(policies) for b in policies[i + 1 :]]
+    tests = [t for t in tests if t.pairs]
+    return (f"Target {target:g} g; 'within tolerance' is |w - target| <= {tolerance:g} g.\n\n"
+            + markdown_report(rows, hist, HISTOGRAM_EDGES, tests, ()))
+
+
 __all__ = [
-    "PairedErrorTest", "WeightRow", "beside_reference", "markdown_report", "paired_error_test",
-    "weight_histogram", "weight_table",
+    "HISTOGRAM_EDGES",
+    "PairedErrorTest",
+    "WeightRow",
+    "beside_reference",
+    "campaign_section",
+    "markdown_report",
+    "paired_error_test",
+    "weight_histogram",
+    "weight_table",
 ]

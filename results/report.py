@@ -41,6 +41,7 @@ from results.aggregate import (
 from results.compare import Comparison, ComparisonSpec, compare_all
 from results.learning import TrainingRun, final_return_table, learning_curve_plot
 from results.plots import PLOT_TITLES
+from results.portioning import campaign_section
 from results.records import TrialRecord
 from results.stats import DEFAULT_ALPHA
 
@@ -392,6 +393,9 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
             out.append("")
     if "scores.png" in images:
         out += ["## Scores", "", f"![{PLOT_TITLES['scores.png']}]({images['scores.png']})", ""]
+    portions = campaign_section(report.records)
+    if portions:
+        out += ["## Grasped weight", "", portions]
     if report.training:
         out += ["## Training", ""]
         if "learning_curves.png" in images:
@@ -470,6 +474,9 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
             parts += [f"<h3>{html.escape(policy)}</h3>", _html_table(header, rows)]
     if "scores.png" in plots:
         parts += ["<h2>Scores</h2>", _figure("scores.png", plots["scores.png"])]
+    portions = campaign_section(report.records)
+    if portions:
+        parts += ["<h2>Grasped weight</h2>", f"<pre>{html.escape(portions)}</pre>"]
     if report.training:
         parts += ["<h2>Training</h2>", _figure("learning_curves.png", plots.get("learning_curves.png"))]
         parts += [_html_table(*_training_rows(report)), f"<p><small>{html.escape(_TRAINING_NOTE)}</small></p>"]

@@ -69,3 +69,20 @@ def test_reference_rows_stand_beside_ours() -> None:
     side = beside_reference(rows, reference)
     assert len(side) == 7 and side[0]["mean_g"] == pytest.approx(50.2408)
     assert side[0]["ours"] is rows[0] and side[-1]["ours"] is None  # soba was not in these records
+
+
+def test_campaign_report_gains_a_grasped_weight_section_from_trial_records() -> None:
+    from results.records import TrialRecord
+    from results.report import build_report, render_markdown
+
+    recs = [TrialRecord(key=f"k{p}{s}", policy=p, object="spaghetti", condition="trial_set=1", seed=s,
+                        success=abs(w - 50) <= 5, prehensile_score=4.0, quality_score=4.0, grasped_weight_g=w,
+                        extras={"grasped_weight_g": w, "weight_error_g": w - 50.0})
+            for s, (wa, wb) in enumerate([(49.0, 30.0), (52.0, 70.0), (47.0, 12.0)])
+            for p, w in (("sac_augmented", wa), ("sac_baseline", wb))]
+    md = render_markdown(build_report("c", recs))
+    assert "## Grasped weight" in md and "Target 50 g" in md
+    assert "| sac_augmented | spaghetti | 1 | 3 | 49.3 |" in md
+    assert "sac_augmented vs sac_baseline: 3 pairs" in md
+    plain = [TrialRecord(key="x", policy="p", object="o", success=True, prehensile_score=4.0, quality_score=4.0)]
+    assert "Grasped weight" not in render_markdown(build_report("c", plain))
