@@ -79,6 +79,13 @@ POLICIES.register("ppo-hand-v1", "workers.policies.hand_rl:ppo_hand", training="
 
 # Trained by reinforcement learning (workers.training): PPO on the grasping env.
 POLICIES.register("ppo-grasp-v1", "workers.policies.ppo_grasp:PPOGrasp", training="rl")
+# Seed 003's portioning: SAC over a depth view and a scale, and its random floor.
+POLICIES.register(
+    "sac-portion-v1", "workers.policies.sac_portion:sac_portion", training="rl", scene="portioning"
+)
+POLICIES.register(
+    "random-portion-v1", "workers.policies.sac_portion:random_portion", training=None, scene="portioning"
+)
 
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
@@ -88,7 +95,7 @@ def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     return policy
 
 
-# --- Declared-only ids of the sketched campaigns of seeds 001-004 (engineer A, spec owner).
+# --- Declared-only ids of the sketched campaign of seed 001.
 # Registered so those campaigns validate and expand; building one raises
 # NotImplementedPolicyError (see workers/policies/declared.py) until its workload lands.
 POLICIES.register(
@@ -98,7 +105,4 @@ POLICIES.register(
 POLICIES.register(
     "rlmp-sarsa-v1", "workers.policies.declared:rlmp_sarsa",
     training="per_object", demonstrations="non_haptic", implemented=False,
-)
-POLICIES.register(
-    "sac-portion-v1", "workers.policies.declared:sac_portion", training="pooled", implemented=False
 )

@@ -45,5 +45,3 @@ rlmp_qlearning = DeclaredPolicy(
 rlmp_sarsa = DeclaredPolicy(
     "rlmp-sarsa-v1", "001", "tactile SARSA seeded by data-glove demonstrations"
 )
-# Seed 003: SAC choosing a grasp pose and gripper width to portion a target weight.
-sac_portion = DeclaredPolicy("sac-portion-v1", "003", "SAC portioning of noodle-like food")

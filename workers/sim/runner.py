@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from workers.errors import WorkerError
+from workers.registry import Registry
 from workers.sim.randomize import Randomization
 from workers.sim.scoring import score_trial
 from workers.trial import Outcome, TrialSpec
@@ -87,29 +88,28 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     return env
 
 
-# Scenes other than the produce hand's, by the ``scene`` a policy type registers.
-SCENE_RUNNERS: Mapping[str, str] = {
-    "five_finger": "workers.sim.five_finger.runner:run_hand_trial",
-    "soft_handover": "workers.sim.soft_hand.runner:run_handover_trial",
-}
+# Scenes other than the produce hand's, by the ``scene`` a policy type registers
+# (``POLICIES.register(..., scene=NAME)``); labs add theirs by entry point.
+SCENES = Registry("sim scene", "graspcamp.sim_scenes")
+SCENES.register("five_finger", "workers.sim.five_finger.runner:run_hand_trial")
+SCENES.register("soft_handover", "workers.sim.soft_hand.runner:run_handover_trial")
+SCENES.register("portioning", "workers.sim.portioning.trial:run_portioning_trial")
 
 
 def run_sim_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
     """Run one simulated trial; raises PhysicsError when the simulation fails.
 
     A policy type registered with another ``scene`` (seed 002's ``five_finger``, seed
-    004's ``soft_handover``) runs there instead of the produce-grasping env.
+    003's ``portioning``, seed 004's ``soft_handover``) runs there instead of the
+    produce-grasping env.
     """
     from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
     from workers.policies import POLICIES
 
     scene = POLICIES.metadata(spec.policy_type).get("scene") if spec.policy_type in POLICIES else None
     if scene is not None:
-        import importlib
-
-        module, _, attr = SCENE_RUNNERS[scene].partition(":")
-        run: Any = getattr(importlib.import_module(module), attr)
-        result: tuple[Outcome, bytes | None] = run(spec, policy)
+        run_scene = SCENES.load(scene)
+        result: tuple[Outcome, bytes | None] = run_scene(spec, policy)
         return result
 
     env = env_for(spec)

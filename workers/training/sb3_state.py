@@ -40,7 +40,7 @@ _MEMBERS = {
     MODEL_FORMAT: {"meta.json", "policy.pt"},
     CHECKPOINT_FORMAT: {"meta.json", "tensors.pt", "state.json", "replay.npz"},
 }
-_CLASS_MODULES = ("torch.", "stable_baselines3.", "sb3_contrib.")
+_CLASS_MODULES = ("torch.", "stable_baselines3.", "sb3_contrib.", "workers.policies.")
 _SKIP_SCALARS = {"verbose", "device", "tensorboard_log", "_custom_logger", "start_time"}
 
 
@@ -111,10 +111,11 @@ def _decode(value: Any) -> Any:
 
 
 def resolve_class(name: str) -> Any:
-    """``module:qualname`` -> the class, only inside torch / SB3 / sb3-contrib."""
+    """``module:qualname`` -> the class, only inside torch / SB3 / sb3-contrib / workers.policies
+    (policy networks of our own, such as seed 003's depth-and-weights extractor)."""
     module, _, qualname = name.partition(":")
     if not (module + ".").startswith(_CLASS_MODULES):
-        raise UnsafeCheckpointError(f"model file names class {name!r} outside torch and SB3: refused")
+        raise UnsafeCheckpointError(f"model file names class {name!r} outside torch, SB3 and graspcamp's policies: refused")
     obj: Any = importlib.import_module(module)
     for part in qualname.split("."):
         obj = getattr(obj, part)
