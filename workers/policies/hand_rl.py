@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import torch
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
 from workers.errors import WorkerError
 from workers.training.rl import TrainingSession
@@ -65,31 +67,20 @@ def observation_stats(env: Any, episodes: int, seed: int) -> tuple[np.ndarray, n
     return mean.astype(np.float32), std.astype(np.float32)
 
 
-def NormalizedObservation(observation_space: Any, mean: list[float], std: list[float]) -> Any:
-    """An SB3 features extractor computing ``(obs - mean) / std`` (built lazily: torch)."""
-    return _extractor_class()(observation_space, mean, std)
+class NormalizedObservation(BaseFeaturesExtractor):  # type: ignore[misc]
+    """An SB3 features extractor computing ``(obs - mean) / std``, clipped to +-10.
 
+    A real class at module level: graspcamp's pickle-free model files name it by
+    ``module:qualname`` and load it back from there.
+    """
 
-_EXTRACTOR: type | None = None
+    def __init__(self, observation_space: Any, mean: list[float], std: list[float]) -> None:
+        super().__init__(observation_space, features_dim=int(observation_space.shape[0]))
+        self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
+        self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
 
-
-def _extractor_class() -> type:
-    global _EXTRACTOR
-    if _EXTRACTOR is None:
-        import torch
-        from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
-
-        class _Normalize(BaseFeaturesExtractor):
-            def __init__(self, observation_space: Any, mean: list[float], std: list[float]) -> None:
-                super().__init__(observation_space, features_dim=int(observation_space.shape[0]))
-                self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
-                self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
-
-            def forward(self, obs: Any) -> Any:
-                return torch.clamp((obs - self.mean) / self.std, -10.0, 10.0)
-
-        _EXTRACTOR = _Normalize
-    return _EXTRACTOR
+    def forward(self, obs: Any) -> Any:
+        return torch.clamp((obs - self.mean) / self.std, -10.0, 10.0)
 
 
 class HandRLPolicy:
@@ -158,7 +149,9 @@ class HandRLFactory:
             "net_arch": {"pi": hidden, "vf": hidden},
             "log_std_init": math.log(float(params.get("init_std", 3.0))),
         }
-        if session.resume is None and int(hyper.get("norm_episodes", 1000)) > 0:
+        # On resume too: the network is rebuilt the same way, then its weights (and these
+        # buffers) are restored from the checkpoint; the statistics are seeded, so equal.
+        if int(hyper.get("norm_episodes", 1000)) > 0:
             probe = make_env(0)
             mean, std = observation_stats(probe, int(hyper.get("norm_episodes", 1000)), job.seed)
             probe.close()

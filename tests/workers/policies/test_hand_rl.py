@@ -60,8 +60,8 @@ def test_training_logs_one_point_per_update_and_normalises_observations(trained:
     assert float(model.policy.log_std.detach().exp().mean()) == pytest.approx(3.0, rel=0.2)  # init_std 3, 2 updates
     mean = model.policy.features_extractor.mean.numpy()
     assert mean.shape == (72,) and np.abs(mean).sum() > 0  # stats of random episodes, not zeros
-    # The zip is SB3's own: loadable without our env.
-    assert "policy.pth" in zipfile.ZipFile(io.BytesIO(artifact)).namelist()
+    # graspcamp's pickle-free model file (JSON settings, weights_only tensors): no env needed.
+    assert {"meta.json", "policy.pt"} <= set(zipfile.ZipFile(io.BytesIO(artifact)).namelist())
 
 
 def test_trained_policy_acts_deterministically(trained: tuple[LocalSession, bytes]) -> None:
