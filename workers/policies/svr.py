@@ -51,6 +51,7 @@ from workers.policies.demoset import DemonstrationSet
 from workers.policies.svr_model import (
     GROUP_SLICES,
     STATE_DIM,
+    InputScaling,
     StagedSVR,
     SVRFit,
     fit_rbf,
@@ -203,12 +204,14 @@ class SVRFactory:
             ratings = {(d.index): d.rating for d in demos}
             sample_weight = np.array([ratings[i] / 4.0 for i in demo_idx])
         dt = dts.pop()
+        # One standardisation and kernel width for every stage, from the whole move.
+        scaling = InputScaling.over(x, weights, fit.gamma_scale)
         models = {}
         for code in np.unique(stage):
             rows = stage == code
             models[phases[int(code)]] = fit_rbf(
                 x[rows], y[rows], weights, fit, {"lags": list(v.lags), "dt": dt, "stage": phases[int(code)]},
-                None if sample_weight is None else sample_weight[rows],
+                None if sample_weight is None else sample_weight[rows], scaling,
             )
         meta = {
             "variant": v.name, "object": object_id, "lags": list(v.lags), "dt": dt,
@@ -218,8 +221,41 @@ class SVRFactory:
             "fit": {"C": fit.C, "epsilon": fit.epsilon, "max_samples": fit.max_samples,
                     "gamma_scale": fit.gamma_scale},
             "heatmap": None if heatmap is None else [float(h) for h in heatmap],
+            "stage_ends": stage_end_heights(demos, phases),
         }
         return StagedSVR(models, meta).to_bytes()
+
+
+# Stages whose end the demonstrator marked by where the hand was, not by a clock: the
+# lift ends once the produce is up, the placement once it is down. A stage ends at its
+# nominal time only if the wrist is within this many demonstrated spreads of where the
+# demonstrations ended it (at least STAGE_END_TOL_M), else it runs on, by at most
+# STAGE_OVERRUN of its nominal length.
+HEIGHT_STAGES = ("lift", "place")
+STAGE_END_SPREADS = 3.0
+STAGE_END_TOL_M = 0.005
+STAGE_OVERRUN = 0.6
+
+
+def stage_end_heights(demos: Sequence[Any], phases: Sequence[str]) -> dict[str, dict[str, float]]:
+    """Per height-defined stage: mean and spread of the wrist height (above the produce's
+    start) where the demonstrations left it, and the height they entered it at."""
+    out: dict[str, dict[str, float]] = {}
+    for name in HEIGHT_STAGES:
+        if name not in phases:
+            continue
+        code = phases.index(name)
+        ends, starts = [], []
+        for d in demos:
+            idx = np.flatnonzero(d.steps["phase"] == code)
+            if idx.size:
+                z = d.steps["g_pos"][:, 2] - d.obj0[2]
+                starts.append(float(z[idx[0]]))
+                ends.append(float(z[idx[-1]]))
+        if ends:
+            out[name] = {"end_z": float(np.mean(ends)), "end_z_sd": float(np.std(ends)),
+                         "start_z": float(np.mean(starts))}
+    return out
 
 
 def _catalog_spec(object_id: str, overrides: Mapping[str, Any] | None) -> Any:
@@ -262,6 +298,9 @@ class SVRPolicy:
         self._plan_until = 0.0
         self._stage = ""
         self._stage_model = next(iter(model.models.values()))
+        self._stage_ends: Mapping[str, Mapping[str, float]] = model.meta.get("stage_ends") or {}
+        self._stage_index = 0
+        self._stage_started = 0.0
 
     def reset(self, context: Mapping[str, Any]) -> None:
         from workers.policies.teleop import object_start
@@ -279,6 +318,9 @@ class SVRPolicy:
         self._lags = tuple(round(lag * self.model.dt / dt) for lag in self.model.lags)
         self._history = deque(maxlen=max(self._lags) + 1)
         self._stage = ""
+        self._stages = [p for p in self._plan.phases if p.start_s >= self._plan_until - 1e-9]
+        self._stage_index = 0
+        self._stage_started = self._plan_until
 
     def act(self, observation: Mapping[str, Any]) -> Any:
         g_pos = np.asarray(observation["g_pos"], dtype=float)
@@ -293,7 +335,7 @@ class SVRPolicy:
             return self._env.targets_to_action(self._plan.wrist_target(t + self._dt), self._plan.motor_target(t))
         n = len(self._history)
         x = np.concatenate([self._history[max(n - 1 - lag, 0)] for lag in self._lags])
-        stage = self._plan.phase_at(t).name
+        stage = self._current_stage(t, float(s[2]))
         if stage != self._stage:
             self._stage, self._stage_model = stage, self.model.model_for(stage)
         y = self._stage_model.predict(x)
@@ -302,6 +344,27 @@ class SVRPolicy:
         q = q / norm if norm > 1e-6 else g_pos[3:7]
         target = np.concatenate([g_pos[:3] + y[:3], q])
         return self._env.targets_to_action(target, np.asarray(observation["f_mot"], dtype=float) + y[7:11])
+
+
+    def _current_stage(self, t: float, height: float) -> str:
+        """The grasping stage at ``t``: each runs its nominal length, and a height-defined
+        one (lift, place) runs on until the wrist is where the demonstrations ended it."""
+        stages = self._stages
+        while self._stage_index < len(stages) - 1:
+            phase = stages[self._stage_index]
+            elapsed = t - self._stage_started
+            if elapsed < phase.duration_s:
+                break
+            end = self._stage_ends.get(phase.name)
+            if end is not None and elapsed < phase.duration_s * (1.0 + STAGE_OVERRUN):
+                tol = max(STAGE_END_SPREADS * end["end_z_sd"], STAGE_END_TOL_M)
+                rising = end["end_z"] > end["start_z"]
+                short = end["end_z"] - height if rising else height - end["end_z"]
+                if short > tol:
+                    break  # not there yet: keep lifting / lowering
+            self._stage_index += 1
+            self._stage_started = t
+        return stages[self._stage_index].name if stages else self._plan.phase_at(t).name
 
 
 svr = SVRFactory("svr")

@@ -228,6 +228,40 @@ def rbf_kernel(a: np.ndarray, b: np.ndarray, gamma: float) -> np.ndarray:
     return out
 
 
+@dataclass(frozen=True, slots=True)
+class InputScaling:
+    """How inputs are standardised and how wide the kernel is: ``z = (x - mean) * weight / scale``.
+
+    Computed once over the rows of the whole move (:meth:`over`) and shared by every
+    stage model: standardising each stage on its own rows divides inputs that hardly
+    move within a stage (the motors while carrying) by tiny spreads, so the few
+    millimetres a closed-loop run differs from the demonstrations put it tens of
+    spreads away from every support vector, the kernel vanishes and the stage model
+    outputs its intercept (a constant wrist velocity: the produce is set down from
+    too high, or lifted on). Over the whole move, a spread is the range the input
+    really covers, and the kernel stays active along the carry.
+    """
+
+    mean: np.ndarray
+    scale: np.ndarray
+    weights: np.ndarray
+    gamma: float
+
+    @classmethod
+    def over(cls, x: np.ndarray, weights: np.ndarray, gamma_scale: float = 1.0) -> InputScaling:
+        """Scaling from rows ``x``; ``gamma`` is scikit-learn's ``"scale"`` rule on the
+        weighted features, ``1 / (n_features * var)``: one over the summed column variances."""
+        mean, scale = x.mean(axis=0), x.std(axis=0)
+        # A column constant in the demonstrations carries no information: weight 0, not 1/0.
+        constant = scale < 1e-9
+        scale = np.where(constant, 1.0, scale)
+        weights = np.where(constant, 0.0, weights)
+        z = (x - mean) * (weights / scale)
+        total_var = float(z.var(axis=0).sum())
+        gamma = gamma_scale / total_var if total_var > 0 else gamma_scale
+        return cls(mean, scale, weights, gamma)
+
+
 def fit_rbf(
     x: np.ndarray,
     y: np.ndarray,
@@ -235,28 +269,26 @@ def fit_rbf(
     fit: SVRFit,
     meta: Mapping[str, Any],
     sample_weight: np.ndarray | None = None,
+    scaling: InputScaling | None = None,
 ) -> RBFModel:
     """Fit one epsilon-SVR per output on a shared precomputed RBF kernel.
 
-    ``gamma`` is scikit-learn's ``"scale"`` rule on the weighted features,
-    ``1 / (n_features * var)``, i.e. one over the summed column variances.
+    Args:
+        scaling: the input standardisation and kernel width; by default
+            ``InputScaling.over(x, weights)`` (these rows alone). A staged policy
+            passes the one of the whole move (see :class:`InputScaling`).
     """
     try:
         from sklearn.svm import SVR
     except ImportError as e:  # pragma: no cover - sklearn is a dependency
         raise WorkerError("scikit-learn is needed to fit SVR policies", hint="pip install scikit-learn") from e
 
-    x_mean, x_scale = x.mean(axis=0), x.std(axis=0)
-    # A column constant in the demonstrations carries no information: weight 0, not 1/0.
-    constant = x_scale < 1e-9
-    x_scale = np.where(constant, 1.0, x_scale)
-    weights = np.where(constant, 0.0, weights)
+    sc = scaling if scaling is not None else InputScaling.over(x, weights, fit.gamma_scale)
+    x_mean, x_scale, weights, gamma = sc.mean, sc.scale, sc.weights, sc.gamma
     y_mean, y_scale = y.mean(axis=0), y.std(axis=0)
     y_scale = np.where(y_scale < 1e-9, 1.0, y_scale)
     z = (x - x_mean) * (weights / x_scale)  # bit-identical to RBFModel.transform
     yz = (y - y_mean) / y_scale
-    total_var = float(z.var(axis=0).sum())
-    gamma = fit.gamma_scale / total_var if total_var > 0 else fit.gamma_scale
     kernel = rbf_kernel(z, z, gamma)
 
     n = x.shape[0]
