@@ -137,7 +137,20 @@ def build_campaign_report(
     plan, notes = campaign_plan(
         store, campaign, group_by=group_by, compare=compare, pair_by=pair_by
     )
-    return build_report(campaign, campaign_records(store, campaign), plan, notes=notes)
+    return build_report(
+        campaign, campaign_records(store, campaign), plan, notes=notes, reference=published_reference(campaign)
+    )
+
+
+PUBLISHED_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "published"
+
+
+def published_reference(campaign: str) -> dict[str, Any] | None:
+    """The published figures shipped for ``campaign`` (``campaigns/published/<name>.yaml``), if any."""
+    from results.published import load_reference
+
+    path = PUBLISHED_DIR / f"{campaign}.yaml"
+    return load_reference(path) if path.is_file() else None
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:

@@ -33,6 +33,7 @@ from results.aggregate import (
 )
 from results.compare import Comparison, ComparisonSpec, compare_all
 from results.plots import PLOT_TITLES
+from results.published import PublishedRow, published_rows, published_table
 from results.records import TrialRecord
 from results.stats import DEFAULT_ALPHA
 
@@ -71,6 +72,7 @@ class Report:
     errored: int = 0
     unfinished: int = 0
     notes: tuple[str, ...] = ()
+    published: tuple[PublishedRow, ...] = ()  # the paper's figures beside ours (not in the JSON)
 
 
 def build_report(
@@ -79,10 +81,12 @@ def build_report(
     plan: AnalysisPlan | None = None,
     *,
     notes: Sequence[str] = (),
+    reference: Mapping[str, Any] | None = None,
 ) -> Report:
     """Aggregate, compare and tabulate the transfer matrices of one campaign's trials.
 
-    ``notes`` are shown first (e.g. where the comparisons came from).
+    ``notes`` are shown first (e.g. where the comparisons came from); ``reference`` is a
+    paper's published figures (:func:`results.published.load_reference`), shown beside ours.
 
     Raises:
         ResultsError: a bad grouping, or (with ``plan.strict``) a comparison that cannot run.
@@ -124,6 +128,7 @@ def build_report(
         errored=errored,
         unfinished=unfinished,
         notes=tuple(notes),
+        published=tuple(published_rows(reference, records, comparisons)) if reference else (),
     )
 
 
@@ -337,6 +342,10 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
         out += [f"- {n}" for n in _comparison_notes(report)]
         method = _method_note(report)
         out += ["", method, ""] if method else [""]
+    if report.published:
+        out += ["## Published beside ours", ""]
+        out += _md_table(*published_table(report.published))
+        out.append("")
     out += ["## Success rates", ""]
     if "success_rates.png" in images:
         out += [f"![{PLOT_TITLES['success_rates.png']}]({images['success_rates.png']})", ""]
@@ -413,6 +422,8 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
         method = _method_note(report)
         if method:
             parts.append(f"<p><small>{html.escape(method)}</small></p>")
+    if report.published:
+        parts += ["<h2>Published beside ours</h2>", _html_table(*published_table(report.published), keys=2)]
     parts += [
         "<h2>Success rates</h2>",
         _figure("success_rates.png", plots.get("success_rates.png")),

@@ -8,11 +8,23 @@ mean falls below it (during the lift the load shifts between taxels). It does
 not lift before the threshold is reached, up to a bounded wait.
 
 The threshold is learned, not chosen: ``fit`` takes the haptic demonstrations of
-every training produce (``training: pooled``) and records the average of the
-mean taxel force over the steps where the operator held the produce (lift and
-transport) of every accepted demonstration, averaged per produce and then over
-the produce (each produce weighs the same, as the paper's 50 per produce did).
-Gentle uses that average; strong twice it (the paper's definition).
+every training produce (``training: pooled``) and records "the average value
+recorded during trials with haptic teleoperation" (Sec. V-B vii): the mean taxel
+force over every step of every teleoperation trial, from the open hand of the
+approach to the release, dropped ones included (the paper averages over its
+trials, it does not select them), averaged per produce and then over the produce
+(each produce weighs the same, as the paper's 50 per produce did). Gentle uses
+that average; strong twice it (the paper's definition).
+
+Why gentle then slips and strong squeezes: a mean over a whole trial is not the
+force that held the produce. The hand touches nothing for the approach and the
+release, about 40% of a trial, and the operator's grip, near the least that
+carries the produce (she "was afraid of damaging" it), is what the other 60%
+average to; so the trial mean is about 0.55x the holding grip, below what any
+but the lightest produce needs, and twice it about 1.1x the operator's grip
+applied by a controller that cannot feel a slip or even out its fingers. And one
+threshold for every produce is too little for the heavy ones and too much for
+the light ones.
 """
 
 from __future__ import annotations
@@ -28,13 +40,12 @@ from workers.errors import WorkerError
 from workers.policies.demoset import DemonstrationSet
 
 FORMAT = "graspcamp.impedance/1"
-HOLD_PHASES = ("lift", "transport")
 CLOSE_TIME_S = 0.6  # full finger range in this long: the same closing pace as the operator
 MAX_WAIT_S = 0.8
 
 
-def mean_holding_force(demo_sets: Sequence[DemonstrationSet]) -> tuple[float, dict[str, Any]]:
-    """Average over accepted demonstrations of the mean taxel force while held."""
+def mean_trial_force(demo_sets: Sequence[DemonstrationSet]) -> tuple[float, dict[str, Any]]:
+    """Average over the haptic teleoperation trials of the mean taxel force of each whole trial."""
     per_demo: list[float] = []
     per_object: dict[str, list[float]] = {}
     for ds in demo_sets:
@@ -42,18 +53,16 @@ def mean_holding_force(demo_sets: Sequence[DemonstrationSet]) -> tuple[float, di
             raise WorkerError(
                 f"impedance thresholds come from haptic demonstrations, got {ds.meta.get('source')!r}"
             )
-        codes = [i for i, p in enumerate(ds.phases) if p in HOLD_PHASES]
-        for d in ds.accepted():
-            held = np.isin(d.steps["phase"], codes)
-            if not held.any():
+        for d in ds:
+            if len(d) == 0:
                 continue
-            value = float(d.steps["f_prs"][held].mean())
+            value = float(d.steps["f_prs"].mean())
             per_demo.append(value)
             per_object.setdefault(str(ds.meta.get("object")), []).append(value)
-    if not per_demo:
+    if not per_demo or max(per_demo) <= 0.0:
         raise WorkerError(
-            "impedance fit: no accepted haptic demonstration holds the produce",
-            hint="collect more demonstrations or lower min_rating",
+            "impedance fit: no haptic teleoperation trial touched the produce",
+            hint="collect more demonstrations",
         )
     means = {k: float(np.mean(v)) for k, v in sorted(per_object.items())}
     stats = {"n_demos": len(per_demo), "per_object_n": means}
@@ -80,7 +89,7 @@ class ImpedanceFactory:
     ) -> bytes:
         if train:
             raise WorkerError(f"impedance_{self.name}: nothing to tune, got train parameters {sorted(train)}")
-        mean, stats = mean_holding_force(demo_sets)
+        mean, stats = mean_trial_force(demo_sets)
         doc = {
             "format": FORMAT, "mean_taxel_force_n": mean, "objects": sorted(
                 {str(ds.meta.get("object")) for ds in demo_sets}

@@ -98,7 +98,14 @@ class SVRFit:
     C: float = 3.0
     epsilon: float = 0.05
     max_samples: int = 1200
-    gamma_scale: float = 1.0
+    gamma_scale: float = 10.0
+    """Kernel width: ``gamma = gamma_scale / (summed variance of the weighted inputs)``.
+    At 1 (scikit-learn's ``"scale"``) a kernel over 38-114 standardised inputs is so wide
+    that each stage model is nearly linear: in closed loop its grip regresses to the
+    demonstrations' mean lead and under-squeezes the heavier produce (beef tomato: 5.8 N
+    held vs the ~10 N demonstrated, dropped at lift-off). Held-out one-step error prefers
+    the wide kernel (it averages the operator's tremor), rollouts do not: 10 was chosen on
+    closed-loop trials of orange, aubergine and beef tomato, the same for every variant."""
 
     @classmethod
     def from_params(cls, params: Mapping[str, Any]) -> SVRFit:

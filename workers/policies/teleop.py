@@ -21,7 +21,7 @@ With **haptic** feedback (eq. 3) it feels every finger's force (the sum of that
 finger's taxels). Each finger closes until it touches; then the hand squeezes as
 a whole until the felt grip (all taxels) reaches what the operator judges
 necessary: ``margin * m g / mu`` for its estimates of the produce's mass and
-friction, with a safety ``margin`` drawn per grasp around 1.6 (sometimes too low:
+friction, with a safety ``margin`` drawn per grasp around 1.2 (often too low:
 the paper's operator was "afraid of damaging the produce"). It waits for that
 grip before lifting and keeps regulating it while carrying. Without feedback
 (**non_haptic**, the joystick of Misimi et al.) it only sees each finger stop on
@@ -63,7 +63,11 @@ AIM_ERROR_M = 0.003
 TREMOR_M = 0.0015
 TREMOR_TAU_S = 0.3
 ESTIMATE_ERROR = 0.1  # relative error of the operator's guess of mass and friction
-MARGIN_MEAN, MARGIN_SD, MARGIN_RANGE = 1.6, 0.4, (0.5, 30.0)
+# Seed 000's operator kept close to the least grip that carries the produce: "it was not
+# easy to always maintain the right amount of force needed for a robust grasp, as she was
+# afraid of damaging the produce" (Sec. V-D), and her teleoperated moves succeeded 46-68%
+# of the time, most of the others slipping during the transport.
+MARGIN_MEAN, MARGIN_SD, MARGIN_RANGE = 1.2, 0.3, (0.5, 30.0)
 # However light the produce, a person pinches with at least a couple of newtons
 # (Westling & Johansson 1984: ~1-4 N grip on a 200-400 g object at a safe margin).
 GRIP_MIN_N = 2.5

@@ -12,10 +12,14 @@ Prehensile move (continuous 0-4):
 - still held when the trial ends: 4 if the whole carry was done, else the slip
   formula (the move stopped part-way).
 
-Quality (continuous 0-4): ``4 exp(-damage / bruise_tolerance)`` from the
-accumulated bruising dose (see :mod:`workers.sim.monitor`); 4 for objects that
-do not bruise. The paper's marks are visual; here 3 ~ a dose of 0.29
-tolerances (small marks), 2 ~ 0.69, 1 ~ 1.39, below 1 heavy bruising.
+Quality (continuous 0-4): ``4 exp(-(damage - visible) / bruise_tolerance)`` from
+the accumulated bruising dose (see :mod:`workers.sim.monitor`), and 4 while the
+dose is below ``visible = VISIBLE_DOSE x bruise_tolerance``; 4 for objects that
+do not bruise. The paper's marks are visual (Table II: 4 is "no visible
+modification"): a dose too small to leave a mark the eye finds, such as the
+few milliseconds of a finger tapping the skin as it closes, is no damage. Here
+3 ~ a dose of 0.34 tolerances (small marks), 2 ~ 0.74, 1 ~ 1.44, below 1 heavy
+bruising.
 
 Success: ``prehensile >= min_prehensile`` (default 4) and ``quality >=
 min_quality`` (default 0), the trial spec's ``success`` criteria.
@@ -32,6 +36,11 @@ from workers.sim.monitor import MonitorRecord
 from workers.trial import Outcome
 
 DEFAULT_SUCCESS: Mapping[str, float] = {"min_prehensile": 4.0, "min_quality": 0.0}
+# The least bruising dose (in bruise tolerances) that leaves a visible mark: 5% of the
+# dose that costs a factor e of quality, i.e. what the continuous model would score 3.8,
+# a mark of a millimetre or two; a fingertip's impact as the hand closes (a few ms over
+# the threshold, ~0.002 tolerances) stays below it, a held squeeze over it does not.
+VISIBLE_DOSE = 0.05
 
 
 def prehensile_score(rec: MonitorRecord) -> float:
@@ -47,7 +56,8 @@ def prehensile_score(rec: MonitorRecord) -> float:
 def quality_score(rec: MonitorRecord, obj: ObjectSpec) -> float:
     if not obj.bruises:
         return 4.0
-    return 4.0 * math.exp(-rec.damage / obj.bruise_tolerance)
+    visible = VISIBLE_DOSE * obj.bruise_tolerance
+    return 4.0 * math.exp(-max(0.0, rec.damage - visible) / obj.bruise_tolerance)
 
 
 def score_trial(
