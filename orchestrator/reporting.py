@@ -146,11 +146,15 @@ PUBLISHED_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "publishe
 
 
 def published_reference(campaign: str) -> dict[str, Any] | None:
-    """The published figures shipped for ``campaign`` (``campaigns/published/<name>.yaml``), if any."""
+    """The published figures shipped for ``campaign``: the file of ``campaigns/published/``
+    whose ``campaigns`` list names it, if any (a reduced campaign shares its full one's)."""
     from results.published import load_reference
 
-    path = PUBLISHED_DIR / f"{campaign}.yaml"
-    return load_reference(path) if path.is_file() else None
+    for path in sorted(PUBLISHED_DIR.glob("*.yaml")):
+        doc = load_reference(path)
+        if campaign in (doc.get("campaigns") or ()):
+            return doc
+    return None
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:

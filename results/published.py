@@ -9,7 +9,8 @@ campaign's trial records (and its comparisons):
   damage is a quality score below 4 (Table II of seed 000: "no visible modification");
 - ``mean_gain``: over the objects, the mean per-object success rate of ``policies``
   minus that of ``baseline`` (a difference of rates, 0.35 = 35 points);
-- ``wilcoxon_z`` / ``wilcoxon_p``: the campaign's comparison ``a`` vs ``b``.
+- ``wilcoxon_z`` / ``wilcoxon_p``: the campaign's comparison ``a`` vs ``b`` (p: the normal
+  approximation of z, the paper's).
 
 A finding gives the paper's number (``paper``) where the text prints one, and the
 direction it reports (``expect``: ``high`` / ``low``, or ``above`` / ``below`` a number,
@@ -97,7 +98,9 @@ def _mean_gain(records: Sequence[TrialRecord], f: Mapping[str, Any]) -> tuple[fl
 def _comparison(comparisons: Sequence[Any], f: Mapping[str, Any], what: str) -> tuple[float | None, int]:
     for c in comparisons:
         if c.spec.a == f.get("a") and c.spec.b == f.get("b") and c.result is not None:
-            value = c.result.z if what == "z" else c.result.p_value
+            # The paper's p (z = 1.997, p = 0.046) is the normal approximation of its z, as
+            # SPSS reports it; with 7 pairs the exact p cannot go below 0.016.
+            value = c.result.z if what == "z" else c.result.p_normal
             return (None if value is None else float(value)), int(c.result.n_pairs)
     return None, 0
 

@@ -14,9 +14,10 @@
 #                                (any when absent); damage = quality < 4 (Table II)
 #   mean_gain                    mean over `objects` of the per-object success rate of each
 #                                of `policies`, minus that of `baseline` (percentage points)
-#   wilcoxon_z / wilcoxon_p      the campaign's comparison `a` vs `b` (analysis section)
+#   wilcoxon_z / wilcoxon_p      the campaign's comparison `a` vs `b` (analysis section);
+#                                p of the normal approximation, the paper's
 paper: seed 000 (Lillienkiold, Rahal et al.)
-campaign: lfd_food
+campaigns: [lfd_food, lfd_food_small]  # the campaigns whose reports show these figures
 findings:
   - id: teleop_success
     claim: haptic teleoperation succeeded in 46-68% of the moves
@@ -53,7 +54,7 @@ findings:
     b: misimi2018
     paper: 1.997
   - id: wilcoxon_p
-    claim: that test is significant at 0.05
+    claim: that test is significant at 0.05 (p of the normal approximation of z, as SPSS reports)
     where: Sec. V-D
     metric: wilcoxon_p
     a: svr_wht
