@@ -35,7 +35,7 @@ def carry_set(n_demos: int = 6, seed: int = 0) -> DemonstrationSet:
     """
     rng = np.random.default_rng(seed)
     records = []
-    for i in range(n_demos):
+    for _ in range(n_demos):
         phase = np.concatenate([np.full(n, k) for k, n in enumerate(STEPS)])
         n = phase.size
         t = np.arange(n) * DT
@@ -147,7 +147,7 @@ def test_the_gentle_threshold_is_the_whole_trial_mean_below_the_holding_force() 
     Margin: here the produce is held over 55% of the steps, so the mean is within 2% of
     0.55 x the holding force (and well under 0.7 x)."""
     ds = carry_set()
-    threshold, stats = mean_trial_force([ds])
+    threshold, _stats = mean_trial_force([ds])
     held_share = float(np.mean([np.mean(d.steps["f_prs"].mean(axis=1) > HOLD_N / 2) for d in ds]))
     assert 0.4 < held_share < 0.7
     assert threshold == pytest.approx(held_share * HOLD_N, rel=0.05)

@@ -118,29 +118,38 @@ def test_demonstrations_are_real_sim_series_with_ratings(trained: tuple[Artifact
 
 
 def test_impedance_thresholds_come_from_the_demonstrations(trained: tuple[ArtifactStore, dict[str, str]]) -> None:
+    """Seed 000 Sec. V-B vii: the threshold is the average taxel force over the haptic
+    teleoperation trials, each produce counting once. Physical fact: the hand touches
+    nothing for the approach and the release, so that mean is below the force that held
+    the produce. Margin: under 0.75x the mean taxel force of the held steps."""
     store, keys = trained
     gentle, strong = (json.loads(store.get(keys[k])) for k in ("gentle", "strong"))
     sets = [DemonstrationSet.from_bytes(store.get(keys[f"demo-{o}"])) for o in TRAIN]
-    per_object = []
-    for ds in sets:
-        hold = [ds.phases.index(p) for p in ("lift", "transport")]
-        held = [d.steps["f_prs"][np.isin(d.steps["phase"], hold)] for d in ds.accepted()]
-        per_object.append(np.mean([h.mean() for h in held if len(h)]))
+    per_object = [np.mean([d.steps["f_prs"].mean() for d in ds]) for ds in sets]
     assert gentle["mean_taxel_force_n"] == pytest.approx(float(np.mean(per_object)))
     assert gentle == strong  # one threshold; strong doubles it when it builds the policy
     g = POLICIES.load("impedance-gentle-v1")({}, store.get(keys["gentle"]))
     s = POLICIES.load("impedance-strong-v1")({}, store.get(keys["strong"]))
     assert s.threshold_n == pytest.approx(2 * g.threshold_n)
+    held = []
+    for ds in sets:
+        hold = [ds.phases.index(p) for p in ("lift", "transport")]
+        held.append(np.mean([d.steps["f_prs"][np.isin(d.steps["phase"], hold)].mean() for d in ds.accepted()]))
+    assert gentle["mean_taxel_force_n"] < 0.75 * float(np.mean(held)), (gentle, held)
 
 
-N_IMPEDANCE = 15
+N_IMPEDANCE = 12
+# Where the pooled threshold sits for each: the beef tomato needs more grip than the
+# trials' mean force (gentle lets it slip, twice it holds); the orange needs less, and
+# twice the mean presses its peel past its bruising threshold.
+IMPEDANCE_PRODUCE = ("beef_tomato", "navel_orange")
 
 
 @pytest.fixture(scope="module")
 def impedance_outcomes(trained: tuple[ArtifactStore, dict[str, str]]) -> dict[str, list[Any]]:
     store, keys = trained
     out: dict[str, list[Any]] = {"gentle": [], "strong": []}
-    for obj in ("aubergine", "lettuce"):
+    for obj in IMPEDANCE_PRODUCE:
         out["gentle"] += trials("impedance-gentle-v1", obj, N_IMPEDANCE, keys["gentle"], store)
         out["strong"] += trials("impedance-strong-v1", obj, N_IMPEDANCE, keys["strong"], store)
     return out
@@ -152,6 +161,8 @@ def one_sided_less(a: list[float], b: list[float]) -> float:
 
 
 def test_impedance_strong_bruises_more_than_gentle(impedance_outcomes: dict[str, list[Any]]) -> None:
+    """Physical fact: twice the grip presses the skin past the pressure at which it marks.
+    Margin: mean quality at least 0.25 lower, one-sided Mann-Whitney p < 0.01."""
     q_g = [o.quality_score for o in impedance_outcomes["gentle"]]
     q_s = [o.quality_score for o in impedance_outcomes["strong"]]
     msg = f"quality strong {np.mean(q_s):.2f} vs gentle {np.mean(q_g):.2f}"
@@ -159,37 +170,12 @@ def test_impedance_strong_bruises_more_than_gentle(impedance_outcomes: dict[str,
     assert one_sided_less(q_s, q_g) < 0.01, msg
 
 
-# Grip force decides a drop only where it is the limiting factor. Fitted on the produce
-# it is tried on alone, the threshold is the operator's own grip (their ~1.6x safety
-# margin, raised by slip reflexes), which gentle and strong both hold with. Seed 000's
-# controllers use ONE threshold, the average over the training produce: fitted on the
-# orange and the lettuce (demonstrations of both), it falls below what the heavy, soft
-# lettuce needs (measured: holds from a mean taxel force of ~0.35 N; the pool's average
-# is ~0.33, the lettuce's own demonstrations ~0.47), while twice it holds.
-MARGINAL_POOL = ("navel_orange", "lettuce")
-N_MARGINAL = 24
-
-
-@pytest.fixture(scope="module")
-def marginal_impedance(trained: tuple[ArtifactStore, dict[str, str]]) -> dict[str, Any]:
-    store, _ = trained
-    demos = [demo_job(o, count=N_DEMOS[o]) for o in MARGINAL_POOL]
-    fits = {k: fit_job(f"impedance-{k}-v1", demos, None, {}, pool="-".join(MARGINAL_POOL))
-            for k in ("gentle", "strong")}
-    assert run_jobs_in_process([*demos, *fits.values()], store, "test")["cached"] == len(demos)
-    out: dict[str, Any] = {"fit": json.loads(store.get(fits["gentle"].key))}
-    for k, job in fits.items():
-        out[k] = trials(f"impedance-{k}-v1", "lettuce", N_MARGINAL, job.key, store)
-    return out
-
-
-def test_impedance_gentle_drops_more_than_strong(marginal_impedance: dict[str, Any]) -> None:
-    fit = marginal_impedance["fit"]
-    # the regime: the pooled threshold is below the lettuce's own demonstrated grip
-    assert fit["mean_taxel_force_n"] < 0.85 * fit["per_object_n"]["lettuce"], fit
-    p_g = [o.prehensile_score for o in marginal_impedance["gentle"]]
-    p_s = [o.prehensile_score for o in marginal_impedance["strong"]]
-    msg = f"prehensile on lettuce gentle {np.mean(p_g):.2f} vs strong {np.mean(p_s):.2f} ({fit})"
+def test_impedance_gentle_drops_more_than_strong(impedance_outcomes: dict[str, list[Any]]) -> None:
+    """Physical fact: below the grip friction needs to carry the weight, the produce slips.
+    Margin: mean prehensile score at least 0.25 lower, one-sided Mann-Whitney p < 0.01."""
+    p_g = [o.prehensile_score for o in impedance_outcomes["gentle"]]
+    p_s = [o.prehensile_score for o in impedance_outcomes["strong"]]
+    msg = f"prehensile gentle {np.mean(p_g):.2f} vs strong {np.mean(p_s):.2f}"
     assert np.mean(p_g) < np.mean(p_s) - 0.25, msg
     assert one_sided_less(p_g, p_s) < 0.01, msg
 

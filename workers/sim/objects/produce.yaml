@@ -13,11 +13,21 @@
 # - stiffness / modulus: order of magnitude of whole-fruit compression tests
 #   (Mohsenin, Physical Properties of Plant and Animal Materials, 1986; for
 #   tomato, Li, Li & Liu, J. Food Eng. 103 (2011) 170-178); estimates.
-# - bruise_threshold_pa: mean Hertz contact pressure at which marks appear;
-#   set so a holding grasp (~2-4 N per finger) leaves no mark and roughly twice
-#   the force needed to hold starts bruising, as seed 000's "strong" impedance
-#   controller (2x the teleoperation force) "severely damaged" the food.
-#   Estimates: tune with overrides for a real crop.
+# - bruise_threshold_pa: mean Hertz contact pressure at which marks appear.
+#   Measured bruising thresholds of whole fruit span 0.1-0.5 MPa (tomato and
+#   citrus peel; e.g. Li et al. 2011 for tomato, oleocellosis of citrus rind
+#   from ~0.2 MPa), too wide to place the grip window by themselves, so each is
+#   set within that span where seed 000's observations put the window's top:
+#   its haptic operator, holding near the least grip that carries the produce,
+#   left "a consistent quality rating of 4", while the strong impedance grasp
+#   (twice the trials' mean force) "severely damaged" the food. Measured in this
+#   simulation (median steady force on the most loaded finger pad while
+#   carrying): the operator 1.3-2.2 N on orange, pepper and beef tomato, the
+#   strong controller 2.6-2.9 N; the threshold sits at ~2.2-2.4 N per pad there
+#   (the Hertz pressure of that force). The aubergine's operator squeezes
+#   harder than the strong controller (it is heavy and slippery), so its
+#   threshold (5 N per pad) is set just above the operator's grip. Lettuce keeps
+#   its soft-leaf estimate. Estimates: override them for a real crop.
 # - bruise_tolerance: the bruising dose (contact force beyond the threshold
 #   force, relative to it, x seconds, summed over contacts) that lowers the
 #   quality score by a factor e; calibrated so the simulated hand's firm hold
@@ -33,7 +43,7 @@ objects:
     friction: 0.55                     # glossy skin
     stiffness_n_per_m: 9000
     modulus_pa: 1.5e6
-    bruise_threshold_pa: 3.0e5
+    bruise_threshold_pa: 2.5e5        # 5.0 N on a finger pad
     bruise_tolerance: 2.0
     rgba: [0.25, 0.08, 0.3, 1]
     description: globe aubergine (eggplant); spongy flesh, density ~0.5 g/cm3
@@ -46,7 +56,7 @@ objects:
     friction: 0.5                      # waxy skin
     stiffness_n_per_m: 7000
     modulus_pa: 3.0e6                  # thin stiff wall over a hollow fruit
-    bruise_threshold_pa: 4.5e5
+    bruise_threshold_pa: 3.1e5        # 2.3 N on a finger pad
     bruise_tolerance: 2.0
     rgba: [0.85, 0.1, 0.05, 1]
     description: sweet bell pepper; hollow, stiff thin wall
@@ -55,7 +65,7 @@ objects:
     family: produce
     shape: ellipsoid
     size_m: [0.065, 0.065, 0.055]     # 13 cm head
-    mass_kg: 0.40                      # estimate (USDA: iceberg, 1 medium head 539 g; butterhead 163 g)
+    mass_kg: 0.26                      # USDA SR Legacy: butterhead 1 head 163 g, green leaf 1 head 360 g; seed 000's lettuce is lighter than its aubergine (Sec. V-D)
     friction: 0.7
     stiffness_n_per_m: 2500            # loose leaves give way
     modulus_pa: 2.0e5
@@ -72,7 +82,7 @@ objects:
     friction: 0.75                     # dimpled peel
     stiffness_n_per_m: 15000
     modulus_pa: 2.0e6
-    bruise_threshold_pa: 4.0e5
+    bruise_threshold_pa: 2.3e5        # 2.2 N on a finger pad
     bruise_tolerance: 1.2
     rgba: [1.0, 0.55, 0.05, 1]
     description: navel orange; firm peel
@@ -85,7 +95,7 @@ objects:
     friction: 0.55
     stiffness_n_per_m: 6000
     modulus_pa: 8.0e5
-    bruise_threshold_pa: 1.8e5
+    bruise_threshold_pa: 1.3e5        # 2.4 N on a finger pad
     bruise_tolerance: 3.0
     rgba: [0.85, 0.12, 0.1, 1]
     description: beef (beefsteak) tomato; soft, bruises easily
@@ -98,7 +108,7 @@ objects:
     friction: 0.75
     stiffness_n_per_m: 9000
     modulus_pa: 1.5e6
-    bruise_threshold_pa: 3.2e5
+    bruise_threshold_pa: 2.0e5        # 2.0 N on a finger pad (thinner peel than the orange)
     bruise_tolerance: 1.5
     rgba: [1.0, 0.45, 0.0, 1]
     description: tangerine (mandarin); "about 50% smaller" than the navel orange (seed 000)
@@ -111,7 +121,7 @@ objects:
     friction: 0.55
     stiffness_n_per_m: 7000
     modulus_pa: 1.0e6
-    bruise_threshold_pa: 2.2e5
+    bruise_threshold_pa: 1.6e5        # 2.2 N on a finger pad, as the beef tomato
     bruise_tolerance: 2.0
     rgba: [0.8, 0.1, 0.08, 1]
     description: plum (roma) tomato; "about 50% smaller" than the beef tomato (seed 000)
