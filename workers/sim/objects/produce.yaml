@@ -20,14 +20,16 @@
 #   set within that span where seed 000's observations put the window's top:
 #   its haptic operator, holding near the least grip that carries the produce,
 #   left "a consistent quality rating of 4", while the strong impedance grasp
-#   (twice the trials' mean force) "severely damaged" the food. Measured in this
-#   simulation (median steady force on the most loaded finger pad while
-#   carrying): the operator 1.3-2.2 N on orange, pepper and beef tomato, the
-#   strong controller 2.6-2.9 N; the threshold sits at ~2.2-2.4 N per pad there
-#   (the Hertz pressure of that force). The aubergine's operator squeezes
-#   harder than the strong controller (it is heavy and slippery), so its
-#   threshold (5 N per pad) is set just above the operator's grip. Lettuce keeps
-#   its soft-leaf estimate. Estimates: override them for a real crop.
+#   (twice the trials' mean force, ONE threshold for every produce) "severely
+#   damaged" the food. Measured here (median steady force on the most loaded
+#   finger pad while carrying): on orange and pepper the operator presses
+#   1.3-1.7 N, the strong controller 2.4-2.9 N, and the threshold sits between
+#   (2.3-2.5 N per pad); the small tangerine and plum tomato (not demonstrated)
+#   get ~2.1 N. On the heavy aubergine and beef tomato the operator presses as
+#   hard as the strong controller (3-4 N, more after a slip reflex), so a
+#   threshold between the two does not exist: theirs stay where the operator
+#   leaves no mark (6-8 N per pad), and strong does not bruise them. Lettuce
+#   keeps its soft-leaf estimate. Estimates: override them for a real crop.
 # - bruise_tolerance: the bruising dose (contact force beyond the threshold
 #   force, relative to it, x seconds, summed over contacts) that lowers the
 #   quality score by a factor e; calibrated so the simulated hand's firm hold
@@ -43,7 +45,7 @@ objects:
     friction: 0.55                     # glossy skin
     stiffness_n_per_m: 9000
     modulus_pa: 1.5e6
-    bruise_threshold_pa: 2.5e5        # 5.0 N on a finger pad
+    bruise_threshold_pa: 3.0e5        # 8.3 N on a finger pad
     bruise_tolerance: 2.0
     rgba: [0.25, 0.08, 0.3, 1]
     description: globe aubergine (eggplant); spongy flesh, density ~0.5 g/cm3
@@ -82,7 +84,7 @@ objects:
     friction: 0.75                     # dimpled peel
     stiffness_n_per_m: 15000
     modulus_pa: 2.0e6
-    bruise_threshold_pa: 2.3e5        # 2.2 N on a finger pad
+    bruise_threshold_pa: 2.4e5        # 2.5 N on a finger pad
     bruise_tolerance: 1.2
     rgba: [1.0, 0.55, 0.05, 1]
     description: navel orange; firm peel
@@ -95,7 +97,7 @@ objects:
     friction: 0.55
     stiffness_n_per_m: 6000
     modulus_pa: 8.0e5
-    bruise_threshold_pa: 1.3e5        # 2.4 N on a finger pad
+    bruise_threshold_pa: 1.8e5        # 6.3 N on a finger pad
     bruise_tolerance: 3.0
     rgba: [0.85, 0.12, 0.1, 1]
     description: beef (beefsteak) tomato; soft, bruises easily
@@ -121,7 +123,7 @@ objects:
     friction: 0.55
     stiffness_n_per_m: 7000
     modulus_pa: 1.0e6
-    bruise_threshold_pa: 1.6e5        # 2.2 N on a finger pad, as the beef tomato
+    bruise_threshold_pa: 1.6e5        # 2.2 N on a finger pad
     bruise_tolerance: 2.0
     rgba: [0.8, 0.1, 0.08, 1]
     description: plum (roma) tomato; "about 50% smaller" than the beef tomato (seed 000)
