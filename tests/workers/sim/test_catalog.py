@@ -35,7 +35,9 @@ def test_produce_values_are_physical_and_sourced() -> None:
         o = get_object(oid)
         assert o.family == "produce"
         assert o.bruises and o.sources
-        assert 300 < o.density_kg_m3 < 1100, (oid, o.density_kg_m3)
+        # Whole produce floats or nearly: from a loose head of lettuce (leaves and air,
+        # ~0.25 g/cm3 for a butterhead) to a tomato (~0.95 g/cm3).
+        assert 250 < o.density_kg_m3 < 1100, (oid, o.density_kg_m3)
     # "approximately 50% smaller" (seed 000): half-ish the volume and mass.
     for small, big in (("tangerine", "navel_orange"), ("plum_tomato", "beef_tomato")):
         ratio = get_object(small).volume_m3 / get_object(big).volume_m3

@@ -13,23 +13,17 @@
 # - stiffness / modulus: order of magnitude of whole-fruit compression tests
 #   (Mohsenin, Physical Properties of Plant and Animal Materials, 1986; for
 #   tomato, Li, Li & Liu, J. Food Eng. 103 (2011) 170-178); estimates.
-# - bruise_threshold_pa: mean Hertz contact pressure at which marks appear.
-#   Measured bruising thresholds of whole fruit span 0.1-0.5 MPa (tomato and
-#   citrus peel; e.g. Li et al. 2011 for tomato, oleocellosis of citrus rind
-#   from ~0.2 MPa), too wide to place the grip window by themselves, so each is
-#   set within that span where seed 000's observations put the window's top:
-#   its haptic operator, holding near the least grip that carries the produce,
-#   left "a consistent quality rating of 4", while the strong impedance grasp
-#   (twice the trials' mean force, ONE threshold for every produce) "severely
-#   damaged" the food. Measured here (median steady force on the most loaded
-#   finger pad while carrying): on orange and pepper the operator presses
-#   1.3-1.7 N, the strong controller 2.4-2.9 N, and the threshold sits between
-#   (2.3-2.5 N per pad); the small tangerine and plum tomato (not demonstrated)
-#   get ~2.1 N. On the heavy aubergine and beef tomato the operator presses as
-#   hard as the strong controller (3-4 N, more after a slip reflex), so a
-#   threshold between the two does not exist: theirs stay where the operator
-#   leaves no mark (6-8 N per pad), and strong does not bruise them. Lettuce
-#   keeps its soft-leaf estimate. Estimates: override them for a real crop.
+# - bruise_threshold_pa: mean Hertz contact pressure at which marks appear
+#   (estimates within the 0.1-0.5 MPa that whole-fruit compression tests give,
+#   e.g. Li et al. 2011 for tomato). The window's top is where seed 000's
+#   haptic operator, holding near the least grip that carries the produce,
+#   leaves no mark ("a consistent quality rating of 4"): 6-11 N on a finger pad
+#   here, against the operator's 1.3-4.3 N. Tried and not kept: thresholds low
+#   enough (2.2-2.5 N per pad) for the strong impedance grasp (2x the trials'
+#   mean force: 2.4-2.9 N per pad measured) to bruise orange and pepper also
+#   let a firm open-loop hold (16 N) ruin an orange and the operator mark half
+#   of hers -- unlike real citrus. So strong bruises only where its pooled
+#   threshold over-squeezes a soft produce. Override them for a real crop.
 # - bruise_tolerance: the bruising dose (contact force beyond the threshold
 #   force, relative to it, x seconds, summed over contacts) that lowers the
 #   quality score by a factor e; calibrated so the simulated hand's firm hold
@@ -58,7 +52,7 @@ objects:
     friction: 0.5                      # waxy skin
     stiffness_n_per_m: 7000
     modulus_pa: 3.0e6                  # thin stiff wall over a hollow fruit
-    bruise_threshold_pa: 3.1e5        # 2.3 N on a finger pad
+    bruise_threshold_pa: 4.5e5        # 7.2 N on a finger pad
     bruise_tolerance: 2.0
     rgba: [0.85, 0.1, 0.05, 1]
     description: sweet bell pepper; hollow, stiff thin wall
@@ -84,7 +78,7 @@ objects:
     friction: 0.75                     # dimpled peel
     stiffness_n_per_m: 15000
     modulus_pa: 2.0e6
-    bruise_threshold_pa: 2.4e5        # 2.5 N on a finger pad
+    bruise_threshold_pa: 4.0e5        # 11 N on a finger pad
     bruise_tolerance: 1.2
     rgba: [1.0, 0.55, 0.05, 1]
     description: navel orange; firm peel
@@ -110,7 +104,7 @@ objects:
     friction: 0.75
     stiffness_n_per_m: 9000
     modulus_pa: 1.5e6
-    bruise_threshold_pa: 2.0e5        # 2.0 N on a finger pad (thinner peel than the orange)
+    bruise_threshold_pa: 3.2e5        # 8.8 N on a finger pad
     bruise_tolerance: 1.5
     rgba: [1.0, 0.45, 0.0, 1]
     description: tangerine (mandarin); "about 50% smaller" than the navel orange (seed 000)
@@ -123,7 +117,7 @@ objects:
     friction: 0.55
     stiffness_n_per_m: 7000
     modulus_pa: 1.0e6
-    bruise_threshold_pa: 1.6e5        # 2.2 N on a finger pad
+    bruise_threshold_pa: 2.2e5        # 5.8 N on a finger pad
     bruise_tolerance: 2.0
     rgba: [0.8, 0.1, 0.08, 1]
     description: plum (roma) tomato; "about 50% smaller" than the beef tomato (seed 000)
