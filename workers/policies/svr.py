@@ -16,7 +16,13 @@ misimi2018     non-haptic    as svr_w                                    t
 
 Each variant is one model per grasping stage (grasp, lift, transport, place,
 release; Sec. IV-B subdivides the data so), selected by the move's elapsed time:
-the state alone cannot tell "holding, still closing" from "holding, lift now". The
+the state alone cannot tell "holding, still closing" from "holding, lift now".
+Every stage lasts its nominal time, except that the lift and the placement run on
+(by at most ``STAGE_OVERRUN``) until the wrist is at the height where the
+demonstrations ended them: a closed loop that lifted a little higher than the
+operator would otherwise open the hand above the table. All stage models share
+one input standardisation and kernel width, computed over the whole move
+(``InputScaling``), so the kernel does not vanish a few millimetres off the data. The
 approach is the plan's (Sec. V-A: the robot starts above the produce and the policy
 generates the grasp, lift and placement).
 

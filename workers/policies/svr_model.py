@@ -10,7 +10,8 @@ the commanded motor positions as offsets from the current ones (4). Offsets, bec
 position-controlled finger squeezes by how far its command leads its position: an
 absolute target smoothed by the kernel would blur exactly that lead.
 
-Inputs and outputs are standardised on the training data; each input column is then
+Inputs are standardised over the whole demonstrated move (``InputScaling``, shared by
+the stage models), outputs per stage; each input column is then
 multiplied by its weight (the variants differ only in those weights, the lags and
 the data), so a weight scales that feature's share of the RBF kernel's distance.
 
