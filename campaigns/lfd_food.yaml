@@ -9,6 +9,10 @@
 #   transfer   SVR-WHT trained on each of the 5 training produce, tried
 #              on each of the other 6 produce x 30                      =  900
 #
+# The paper's published figures, shown beside ours in the report:
+# campaigns/published/lfd_food.yaml. A run of the same design that fits a shared
+# 2-core machine in minutes: campaigns/lfd_food_small.yaml.
+#
 # Demonstrations (Sec. III-B): 50 teleoperated grasps of each training produce,
 # rated 0-4 by the operator; those rated >= 3 are learned from. Misimi et al.
 # learn from non-haptic teleoperation (declared by their policy type).
@@ -48,7 +52,8 @@ policies:
     type: misimi2018-v1
     train: *demonstrated
   # Force threshold = 1x / 2x the mean tactile force of the haptic teleoperation
-  # trials, pooled over the five training produce (Sec. V-B vii, viii).
+  # trials (over each whole trial, approach to release), pooled over the five
+  # training produce (Sec. V-B vii, viii).
   impedance_gentle:
     type: impedance-gentle-v1
     train: *demonstrated
