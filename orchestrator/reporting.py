@@ -141,6 +141,7 @@ def build_campaign_report(
     return build_report(
         campaign, campaign_records(store, campaign), plan, notes=notes,
         training_runs=training_runs(store, campaign), provenance=campaign_provenance(store, campaign),
+        reference=published_reference(campaign),
     )
 
 
@@ -193,6 +194,21 @@ def write_tensorboard(store: Store, campaign: str, out_dir: Path) -> list[Path]:
         if path is not None:
             written.append(path)
     return written
+
+
+PUBLISHED_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "published"
+
+
+def published_reference(campaign: str) -> dict[str, Any] | None:
+    """The published figures shipped for ``campaign``: the file of ``campaigns/published/``
+    whose ``campaigns`` list names it, if any (a reduced campaign shares its full one's)."""
+    from results.published import load_reference
+
+    for path in sorted(PUBLISHED_DIR.glob("*.yaml")):
+        doc = load_reference(path)
+        if campaign in (doc.get("campaigns") or ()):
+            return doc
+    return None
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:

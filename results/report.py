@@ -42,6 +42,7 @@ from results.compare import Comparison, ComparisonSpec, compare_all
 from results.learning import TrainingRun, final_return_table, learning_curve_plot
 from results.plots import PLOT_TITLES
 from results.portioning import campaign_section
+from results.published import PublishedRow, published_rows, published_table
 from results.records import TrialRecord
 from results.stats import DEFAULT_ALPHA
 
@@ -85,6 +86,7 @@ class Report:
     provenance: Mapping[str, Any] = field(default_factory=dict)
     """What made the numbers (versions, commit, spec hash, artifact keys, nodes); see
     ``orchestrator.reporting.campaign_provenance``. Empty for records of unknown origin."""
+    published: tuple[PublishedRow, ...] = ()  # the paper's figures beside ours (not in the JSON)
 
 
 def build_report(
@@ -95,12 +97,14 @@ def build_report(
     notes: Sequence[str] = (),
     training_runs: Sequence[TrainingRun] = (),
     provenance: Mapping[str, Any] | None = None,
+    reference: Mapping[str, Any] | None = None,
 ) -> Report:
     """Aggregate, compare and tabulate the transfer matrices of one campaign's trials.
 
     ``notes`` are shown first (e.g. where the comparisons came from); ``training_runs``
     are the learning curves of the campaign's RL jobs; ``provenance`` is carried to
-    every form of the report as given.
+    every form of the report as given; ``reference`` is a paper's published figures
+    (:func:`results.published.load_reference`), shown beside ours.
 
     Raises:
         ResultsError: a bad grouping, or (with ``plan.strict``) a comparison that cannot run.
@@ -145,6 +149,7 @@ def build_report(
         training_runs=tuple(training_runs),
         training=tuple(final_return_table(training_runs)),
         provenance=dict(provenance or {}),
+        published=tuple(published_rows(reference, records, comparisons)) if reference else (),
     )
 
 
@@ -405,6 +410,10 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
         out += [f"- {n}" for n in _comparison_notes(report)]
         method = _method_note(report)
         out += ["", method, ""] if method else [""]
+    if report.published:
+        out += ["## Published beside ours", ""]
+        out += _md_table(*published_table(report.published))
+        out.append("")
     out += ["## Success rates", ""]
     if "success_rates.png" in images:
         out += [f"![{PLOT_TITLES['success_rates.png']}]({images['success_rates.png']})", ""]
@@ -493,6 +502,8 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
         method = _method_note(report)
         if method:
             parts.append(f"<p><small>{html.escape(method)}</small></p>")
+    if report.published:
+        parts += ["<h2>Published beside ours</h2>", _html_table(*published_table(report.published), keys=2)]
     parts += [
         "<h2>Success rates</h2>",
         _figure("success_rates.png", plots.get("success_rates.png")),

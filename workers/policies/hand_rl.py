@@ -67,7 +67,7 @@ def observation_stats(env: Any, episodes: int, seed: int) -> tuple[np.ndarray, n
     return mean.astype(np.float32), std.astype(np.float32)
 
 
-class NormalizedObservation(BaseFeaturesExtractor):  # type: ignore[misc]
+class NormalizedObservation(BaseFeaturesExtractor):
     """An SB3 features extractor computing ``(obs - mean) / std``, clipped to +-10.
 
     A real class at module level: graspcamp's pickle-free model files name it by
