@@ -277,3 +277,36 @@ def test_kill_9_of_graspcamp_run_mid_training_then_resume_continues_the_job(
         assert {r["state"] for r in rows} == {"done"} and {r["attempts"] for r in rows} == {1}  # evaluated once
         assert [p["step"] for p in curve(store, key)] == list(range(100, 1201, 100))
     assert [i.key for i in store_.entries() if i.kind == "rl"] == [key]  # exactly one final artifact
+
+
+def test_a_graceful_stop_makes_the_trainer_checkpoint_and_return_unfinished(
+    graspcamp_home: Path, tmp_path: Path
+) -> None:
+    params = {"total_timesteps": 2000, "checkpoint_every": 100, "slice_s": 0.1}
+    path = toy_spec(tmp_path, "stop", params=params)
+    with Store() as store:
+        prepare_campaign(store, path)
+        key = store.jobs("stop")[0]["key"]
+    store_ = artifacts(graspcamp_home)
+    stop = StopSignal()
+    result: dict[str, Any] = {}
+
+    def run() -> None:
+        with Store() as s:
+            result["summary"] = run_campaign(s, "stop", stop=stop)
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    deadline = time.monotonic() + 180  # a cold Ray worker on a loaded machine takes a while
+    while time.monotonic() < deadline and not store_.checkpoint_steps(key):
+        time.sleep(0.02)
+    stop.set()  # the first Ctrl-C
+    thread.join(180)
+    assert store_.checkpoint_steps(key), "no checkpoint before the deadline"
+    assert result["summary"].state == "stopped"
+    stopped_at = store_.checkpoint_steps(key)[-1]
+    assert 0 < stopped_at < 2000 and not store_.has(key)  # an unfinished model is no artifact
+    with Store() as store:
+        assert store.jobs("stop")[0]["state"] == "pending"
+        assert run_campaign(store, "stop").state == "done"
+    assert json.loads(store_.get(key))["resumed_from"] == stopped_at

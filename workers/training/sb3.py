@@ -15,7 +15,12 @@ pickle is refused. :func:`load_policy` reads the artifact back for inference
 without an env. Each curve point carries ``mean_return``, ``success_rate``,
 ``ep_len`` (over the last ``stop.window`` episodes, default 20), ``episodes``
 and the last value SB3 logged of each ``train/*`` key (``value_loss``,
-``policy_gradient_loss``, ``entropy_loss``, ``actor_loss``...).
+``policy_gradient_loss``, ``entropy_loss``, ``actor_loss``...). With ``eval_every``
+(steps), the first slice end past each multiple also runs ``eval_episodes``
+(default 5) deterministic episodes on held-out scenes (as RL Zoo's
+``--eval-freq``): ``eval_return`` and ``eval_success_rate`` join the point. Only
+the newest checkpoints are kept (the artifact store keeps two); keeping the best
+one by evaluation is not implemented.
 """
 
 from __future__ import annotations
@@ -66,6 +71,7 @@ def learn(
     n_envs = int(hyper.get("n_envs", 1))
     every = int(hyper.get("checkpoint_every", max(total // 10, 1)))
     stop = dict(hyper.get("stop") or {})
+    eval_every = int(hyper.get("eval_every", 0))
     torch.set_num_threads(max(int(job.cpus), 1))
     device = "cuda" if job.gpus > 0 and torch.cuda.is_available() else "cpu"
     name = policy if isinstance(policy, str) else f"{policy.__module__}:{policy.__qualname__}"
@@ -101,6 +107,8 @@ def learn(
             point["ep_len"] = float(np.mean(lengths)) if lengths else 0.0
         if successes:
             point["success_rate"] = float(np.mean(successes))
+        if eval_every and step // eval_every > (step - slice_) // eval_every:
+            point.update(evaluate(model, make_env, int(hyper.get("eval_episodes", 5))))
         session.log(step, point)
         extra = {"returns": list(returns), "successes": list(successes), "lengths": list(lengths)}
         session.checkpoint(step, checkpoint_bytes(model, name, extra))
@@ -108,6 +116,38 @@ def learn(
             break
     venv.close()
     return model_bytes(model, name)
+
+
+EVAL_SEED = 1_000_003
+"""Evaluation episodes reset with seeds EVAL_SEED + i: scenes training never starts from."""
+
+
+def evaluate(model: Any, make_env: EnvFactory, episodes: int) -> dict[str, float]:
+    """``eval_return`` and ``eval_success_rate`` of deterministic episodes on held-out scenes.
+
+    Runs on its own env (slot 0's object) and draws from no global RNG, so an evaluation
+    changes nothing of the training run: a resumed run stays exact.
+    """
+    env = make_env(0)
+    returns, successes = [], []
+    try:
+        for i in range(episodes):
+            obs, _ = env.reset(seed=EVAL_SEED + i)
+            total, done, info = 0.0, False, {}
+            while not done:
+                action, _ = model.predict(obs, deterministic=True)
+                obs, reward, terminated, truncated, info = env.step(action)
+                total += float(reward)
+                done = bool(terminated or truncated)
+            returns.append(total)
+            if "is_success" in info:
+                successes.append(float(info["is_success"]))
+    finally:
+        env.close()
+    out = {"eval_return": float(np.mean(returns)) if returns else 0.0}
+    if successes:
+        out["eval_success_rate"] = float(np.mean(successes))
+    return out
 
 
 def load_policy(algo_cls: type, artifact: bytes) -> LoadedPolicy:
@@ -195,4 +235,4 @@ def _seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-__all__ = ["EnvFactory", "algorithm_kwargs", "learn", "load_policy"]
+__all__ = ["EVAL_SEED", "EnvFactory", "algorithm_kwargs", "evaluate", "learn", "load_policy"]

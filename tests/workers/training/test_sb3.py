@@ -43,6 +43,17 @@ def test_ppo_logs_a_curve_and_checkpoints_every_slice() -> None:
     assert int(action) in (0, 1)
 
 
+def test_periodic_evaluation_joins_the_curve_and_leaves_the_run_unchanged() -> None:
+    kwargs = {"n_steps": 64, "batch_size": 32}
+    plain = LocalSession(_job(total_timesteps=256, checkpoint_every=64))
+    a = learn(plain, PPO, _cartpole, algo_kwargs=kwargs)
+    evaluated = LocalSession(_job(total_timesteps=256, checkpoint_every=64, eval_every=128, eval_episodes=2))
+    b = learn(evaluated, PPO, _cartpole, algo_kwargs=kwargs)
+    assert [s for s, m in evaluated.curve if "eval_return" in m] == [128, 256]
+    assert all(m["eval_return"] >= 1.0 for s, m in evaluated.curve if "eval_return" in m)  # CartPole: >= 1 step
+    np.testing.assert_array_equal(_params(a), _params(b))
+
+
 def test_a_run_interrupted_at_a_checkpoint_resumes_to_the_same_weights() -> None:
     hyper = {"total_timesteps": 384, "checkpoint_every": 128}
     kwargs = {"n_steps": 64, "batch_size": 32}
