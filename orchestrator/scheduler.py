@@ -419,6 +419,8 @@ class _CampaignRun:
         self.dispatched.extend(s.key for s in batch)
 
     def _submit_ready_jobs(self) -> None:
+        if self.stop is not None and self.stop.is_set():
+            return  # stopping: nothing new starts (a stopped rl job would be resubmitted at once)
         self._lose(self.training.unreachable())
         for job, deps in self.training.startable():
             if job.kind == "rl":
