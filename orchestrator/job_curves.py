@@ -24,26 +24,12 @@ if TYPE_CHECKING:
 RATE_POINTS = 5
 """Steps/s is measured over the last few points (one per checkpoint slice)."""
 
-TABLE = """CREATE TABLE IF NOT EXISTS job_curves (
-    key TEXT NOT NULL, step INTEGER NOT NULL, at REAL NOT NULL, metrics_json TEXT NOT NULL,
-    PRIMARY KEY (key, step)
-)"""
-_READY: set[str] = set()  # store files whose table this process made sure of
-
-
-def _ensure(store: Store) -> None:
-    """The table is this module's own (an extension table of the store, made on first use)."""
-    path = str(store.path)
-    if path not in _READY:
-        with store.transaction() as conn:
-            conn.execute(TABLE)
-        _READY.add(path)
+# The table ``job_curves`` is made by the store's migrations (orchestrator.store_migrations).
 
 
 def add_point(store: Store, key: str, step: int, metrics: Mapping[str, float], at: float | None = None) -> None:
     """Append (or replace) the curve point of job ``key`` at ``step``."""
     values = {k: float(v) for k, v in metrics.items()}
-    _ensure(store)
     with store.transaction() as conn:
         conn.execute(
             "INSERT OR REPLACE INTO job_curves (key, step, at, metrics_json) VALUES (?, ?, ?, ?)",
@@ -53,10 +39,10 @@ def add_point(store: Store, key: str, step: int, metrics: Mapping[str, float], a
 
 def curve(store: Store, key: str) -> list[dict[str, Any]]:
     """The job's points in step order: ``{"step", "at", **metrics}``."""
-    _ensure(store)
-    rows = store._conn().execute(
-        "SELECT step, at, metrics_json FROM job_curves WHERE key = ? ORDER BY step", (key,)
-    )
+    with store.read() as conn:
+        rows = conn.execute(
+            "SELECT step, at, metrics_json FROM job_curves WHERE key = ? ORDER BY step", (key,)
+        ).fetchall()
     return [{"step": step, "at": at, **json.loads(m)} for step, at, m in rows]
 
 

@@ -77,13 +77,18 @@ CREATE TABLE IF NOT EXISTS trial_errors (
     reset_at REAL NOT NULL
 );
 CREATE INDEX IF NOT EXISTS trial_errors_by_key ON trial_errors (key, id);
+-- Learning curves of training jobs: one row per (job, step), metrics as JSON.
+CREATE TABLE IF NOT EXISTS job_curves (
+    key TEXT NOT NULL, step INTEGER NOT NULL, at REAL NOT NULL, metrics_json TEXT NOT NULL,
+    PRIMARY KEY (key, step)
+);
 -- Why a campaign's station trials wait, per station: [{"station", "reason"}] (status json).
 ALTER TABLE campaigns ADD COLUMN waiting_json TEXT;
 """
 
 MIGRATIONS: tuple[tuple[int, str, str], ...] = (
     (1, "the first release's campaigns, trials, jobs, events and imports", V1_CORE),
-    (2, "tokens, submissions and score history made up front; errored-attempt history", V2_EXTENSIONS),
+    (2, "tokens, submissions, score history made up front; errored attempts; learning curves", V2_EXTENSIONS),
 )
 """``(version, what it adds, SQL)``, in order."""
 

@@ -44,7 +44,7 @@ FACETS = ("policy", "object", "condition", "block", "trained_on", "state")
 def campaign_facets(svc: Service, name: str) -> dict[str, list[str]]:
     """Distinct values of each filterable trial column, in expansion order."""
     out: dict[str, list[str]] = {}
-    with svc.store.transaction() as conn:
+    with svc.store.read() as conn:
         for column in FACETS:  # fixed names, never user input
             rows = conn.execute(
                 f"SELECT {column} FROM trials WHERE campaign = ? AND {column} IS NOT NULL"
@@ -58,7 +58,7 @@ def campaign_facets(svc: Service, name: str) -> dict[str, list[str]]:
 def station_trials(svc: Service, visible: list[str]) -> dict[str, dict[str, Any]]:
     """Per station named by a visible unfinished campaign: its running trials and pending count."""
     out: dict[str, dict[str, Any]] = {}
-    with svc.store.transaction() as conn:
+    with svc.store.read() as conn:
         for campaign in visible:
             rows = conn.execute(
                 "SELECT key, object, state, started_at, backend FROM trials WHERE campaign = ?"

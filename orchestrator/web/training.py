@@ -17,9 +17,9 @@ evenly spaced points (the last one always kept); every numeric key other than
 ``eval_success_rate``, ``episode_length``, losses...). A job with no curve has ``[]``
 and the page says so.
 
-The live figures and the curve come from ``job_live`` and ``learning_curve`` below.
-They return nothing today: the RL scheduler (issue 14) stores curves per job, and
-connecting it means making these two functions read its store.
+The live figures and the curve come from ``job_live`` and ``learning_curve`` below,
+which read what the RL jobs record (``orchestrator.job_curves``); jobs that are not
+``rl`` (demonstrations, fits) have neither.
 """
 
 from __future__ import annotations
@@ -34,20 +34,31 @@ LIVE_FIELDS = ("timesteps", "total_timesteps", "mean_return", "success_rate", "s
 MAX_POINTS = 2000
 
 
-def job_live(store: Store, job_key: str) -> Mapping[str, Any]:
-    """The job's live figures (keys of ``LIVE_FIELDS``); empty while none are recorded.
+def job_live(store: Store, job_key: str, campaign: str | None = None) -> Mapping[str, Any]:
+    """The job's live figures (keys of ``LIVE_FIELDS``); empty while none are recorded."""
+    from orchestrator.job_curves import training_progress
 
-    Connection point for issue 14: read the job's latest progress from its store.
-    """
+    if campaign is None:
+        return {}
+    for row in training_progress(store, campaign):
+        if row["job"] == job_key:
+            return {f: row.get(f) for f in LIVE_FIELDS}
     return {}
 
 
 def learning_curve(store: Store, job_key: str) -> Sequence[Mapping[str, Any]]:
-    """The job's learning curve, oldest first: ``{"step", "wall_s", <metric>: value}`` rows.
+    """The job's learning curve, oldest first: ``{"step", "wall_s", <metric>: value}`` rows."""
+    from orchestrator.job_curves import curve
 
-    Connection point for issue 14: read the curve it stores per job.
-    """
-    return []
+    points = curve(store, job_key)
+    if not points:
+        return []
+    t0 = float(points[0]["at"])
+    return [
+        {"step": p["step"], "wall_s": float(p["at"]) - t0,
+         **{k: v for k, v in p.items() if k not in ("step", "at")}}
+        for p in points
+    ]  # fmt: skip
 
 
 def thin(curve: Sequence[Mapping[str, Any]], points: int) -> list[dict[str, Any]]:
@@ -60,7 +71,7 @@ def thin(curve: Sequence[Mapping[str, Any]], points: int) -> list[dict[str, Any]
 
 def training_jobs(store: Store, campaign: str, points: int = 500) -> list[dict[str, Any]]:
     """The campaign's training jobs in the shape of the module docstring."""
-    with store.transaction() as conn:
+    with store.read() as conn:
         uses = conn.execute(
             "SELECT training_key, policy FROM trials WHERE campaign = ? AND training_key IS NOT NULL"
             " GROUP BY training_key, policy ORDER BY MIN(ord)",
@@ -71,7 +82,7 @@ def training_jobs(store: Store, campaign: str, points: int = 500) -> list[dict[s
         policies.setdefault(key, []).append(policy)
     out = []
     for job in store.jobs(campaign):
-        live = job_live(store, job["key"])
+        live = job_live(store, job["key"], campaign)
         curve = learning_curve(store, job["key"])
         out.append({
             "job": job["key"], "kind": job["kind"], "policy_type": job["policy_type"],

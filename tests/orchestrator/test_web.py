@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import pytest
@@ -152,7 +153,7 @@ def test_training_lists_the_jobs_with_their_curves(server: Lab, monkeypatch: pyt
         # What issue 14's curves will look like through the connection point: thinned, last kept.
         curve = [{"step": 100 * i, "wall_s": float(i), "mean_return": float(i)} for i in range(1001)]
         monkeypatch.setattr(training_view, "learning_curve", lambda store, key: curve)
-        monkeypatch.setattr(training_view, "job_live", lambda store, key: {"timesteps": 100_000})
+        monkeypatch.setattr(training_view, "job_live", lambda store, key, campaign=None: {"timesteps": 100_000})
         thinned = server.get("alice", "/campaigns/web-trained/training", points=11)["jobs"][1]
         assert thinned["curve_points"] == 1001 and thinned["timesteps"] == 100_000
         assert [p["step"] for p in thinned["curve"]] == [10_000 * i for i in range(11)]
@@ -177,3 +178,19 @@ def test_stations_show_driver_readiness_operator_and_the_trials_waiting(server: 
         assert alices["pending"] == 7
         bobs = wait_for(lambda: row("bob"), 30, "the station as bob sees it")
         assert bobs["running"] == [] and bobs["pending"] == 0  # the station, not alice's trials
+
+
+def test_the_training_view_reads_the_curves_rl_jobs_record(tmp_path: Path) -> None:
+    from orchestrator.job_curves import add_point
+    from orchestrator.store import Store
+
+    with Store(tmp_path / "s.sqlite") as store:
+        for i, at in enumerate((100.0, 101.5, 104.0)):
+            add_point(store, "job1", 1000 * (i + 1), {"mean_return": float(i)}, at=at)
+        rows = training_view.learning_curve(store, "job1")
+        assert rows == [
+            {"step": 1000, "wall_s": 0.0, "mean_return": 0.0},
+            {"step": 2000, "wall_s": 1.5, "mean_return": 1.0},
+            {"step": 3000, "wall_s": 4.0, "mean_return": 2.0},
+        ]
+        assert training_view.learning_curve(store, "nojob") == []
