@@ -66,10 +66,12 @@ def run(
     Ctrl-C once finishes the trials in flight and stops; twice stops now.
     Either way `graspcamp resume NAME` continues exactly where it stopped.
     """
-    from orchestrator.prepare import SpecChangedError, prepare_campaign
+    from orchestrator.prepare import SpecChangedError, prepare_campaign, rename
     from orchestrator.spec import load
 
-    load(spec)  # a bad spec is refused before the store (or anything else) is created
+    loaded = load(spec)  # a bad spec (or --as) is refused before the store is created
+    if as_name is not None:
+        rename(loaded, as_name)
     with _open_store() as store:
         try:
             prepared = prepare_campaign(store, spec, as_name=as_name)

@@ -13,6 +13,7 @@ import itertools
 import random
 import tracemalloc
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, cast
 
 import pytest
@@ -293,3 +294,18 @@ def test_a_file_of_invalid_utf8_is_located(tmp_path: Any) -> None:
     path.write_bytes(null_spec("latin").encode().replace(b"main", b"m\xe4in"))
     with pytest.raises(SpecError, match=r"latin1.yaml:8:1: not UTF-8"):
         load(path)
+
+
+@pytest.mark.parametrize("name", ["nl\n", "artifacts", "graspcamp.sqlite"])
+def test_run_as_an_unsafe_name_is_refused_before_the_state_directory_exists(
+    graspcamp_home: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str
+) -> None:
+    from orchestrator.cli import main
+
+    path = tmp_path / "ok.yaml"
+    path.write_text(null_spec("ok"))
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", str(path), "--as", name])
+    assert exit_.value.code == 2
+    assert "not a valid campaign name" in capsys.readouterr().err
+    assert not graspcamp_home.exists()
