@@ -16,15 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from pydantic import ValidationError
-
-from orchestrator.conditions import (
-    TooComplexToCount,
-    combinations,
-    count_combinations,
-    membership,
-    value_key,
-)
+from orchestrator.conditions import combinations, membership, value_key
 from orchestrator.expand import Plan
 from orchestrator.spec_errors import SpecError, SpecIssue, did_you_mean, issue
 from workers.errors import UnknownIdError, WorkerError
@@ -33,13 +25,9 @@ from workers.sim import catalog
 from workers.trial import BACKENDS
 
 if TYPE_CHECKING:
-    from orchestrator.spec import Block, CampaignSpec, Conditions
+    from orchestrator.spec import Block, CampaignSpec
 
 MAX_TRIALS = 5_000_000
-MAX_COMBINATIONS = 1_000_000
-"""Condition combinations of one block; counted by arithmetic, so refusing costs nothing."""
-MAX_AXES = 64
-"""Cartesian axes of one block (each a level of the count's and the expansion's walk)."""
 TRAINING_KINDS = (None, "per_object", "pooled")
 
 
@@ -229,7 +217,9 @@ def _blocks(spec: CampaignSpec) -> list[SpecIssue]:
         out += _backend(block.backend, (*base, "backend"))
         out += _trained_on(spec, block, base)
         if block.conditions is not None:
-            out += _conditions(block.conditions, (*base, "conditions"))
+            from orchestrator.condition_checks import check_conditions
+
+            out += check_conditions(block.conditions, (*base, "conditions"))
     return out
 
 
@@ -284,115 +274,6 @@ def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -
                     where=" (not in the campaign's objects)",
                 )
             )
-    return out
-
-
-def _conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[SpecIssue]:
-    from orchestrator.spec import Randomization, Sim
-
-    out: list[SpecIssue] = []
-    if not cond.cartesian and not cond.zip:
-        return [
-            issue(
-                base,
-                "conditions need at least one axis",
-                "add 'cartesian: {axis: [values]}' or 'zip: {...}'",
-            )
-        ]
-    axes: dict[str, tuple[Any, ...]] = {}
-    for group in ("cartesian", "zip"):
-        for axis, values in getattr(cond, group).items():
-            if axis in axes:
-                out.append(
-                    issue(
-                        (*base, group, axis),
-                        f"axis {axis!r} is in cartesian and zip",
-                        "an axis belongs to one group",
-                        at_key=True,
-                    )
-                )
-            axes[axis] = values
-            out += _duplicates((*base, group, axis), values)
-            for section, model in (("randomization", Randomization), ("sim", Sim)):
-                if axis in model.model_fields:
-                    out += _setting_values(section, axis, values, (*base, group, axis))
-    lengths = {a: len(v) for a, v in cond.zip.items()}
-    if len(set(lengths.values())) > 1:
-        first = min(lengths)
-        for axis, n in lengths.items():
-            if n != lengths[first]:
-                out.append(
-                    issue(
-                        (*base, "zip", axis),
-                        f"has {n} values but {first!r} has {lengths[first]}",
-                        "zip axes walk together: equal lengths",
-                    )
-                )
-    known = {axis: {value_key(v) for v in values} for axis, values in axes.items()}
-    for k, ex in enumerate(cond.exclude):
-        for axis, value in ex.items():
-            path = (*base, "exclude", k, axis)
-            if axis not in axes:
-                out.append(_unknown(path, "axis", axis, axes, at_key=True))
-            elif value_key(value) not in known[axis]:
-                out.append(
-                    issue(
-                        path,
-                        f"{value!r} is not a value of axis {axis!r}",
-                        did_you_mean(str(value), [str(v) for v in axes[axis]]),
-                    )
-                )
-    if len(cond.cartesian) + bool(cond.zip) > MAX_AXES:
-        out.append(
-            issue(
-                (*base, "cartesian"),
-                f"has {len(axes)} axes (limit {MAX_AXES} cartesian axes and a zip group)",
-                "fewer axes; walk related settings together in a zip group",
-            )
-        )
-    if out:
-        return out
-    try:
-        n = count_combinations(cond)
-    except TooComplexToCount:
-        return [
-            issue(
-                (*base, "exclude"),
-                f"{len(cond.exclude)} exclude entries overlap in too many ways to count",
-                "exclude fewer, broader combinations (or split the block)",
-            )
-        ]
-    if not n:
-        out.append(
-            issue((*base, "exclude"), "excludes every combination", "remove an exclude entry")
-        )
-    elif n > MAX_COMBINATIONS:
-        sizes = " x ".join(str(len(v)) for _, v in sorted(cond.cartesian.items()))
-        out.append(
-            issue(
-                base,
-                f"has {n} condition combinations ({sizes or 'zip'}; limit {MAX_COMBINATIONS})",
-                "fewer axes or values, or a zip group instead of a cartesian product",
-            )
-        )
-    return out
-
-
-def _setting_values(
-    section: str, axis: str, values: Sequence[Any], path: tuple[str | int, ...]
-) -> list[SpecIssue]:
-    """Values of an axis that sets ``randomization.<axis>`` or ``sim.<axis>`` per trial."""
-    from orchestrator.spec import Randomization, Sim
-    from orchestrator.spec_validation import describe_error
-
-    model = Randomization if section == "randomization" else Sim
-    out = []
-    for j, value in enumerate(values):
-        try:
-            model.model_validate({axis: value})
-        except ValidationError as e:
-            message, hint = describe_error(e.errors(include_url=False)[0], (axis,))
-            out.append(issue((*path, j), f"as {section}.{axis}: {message}", hint))
     return out
 
 
@@ -568,4 +449,4 @@ def _share_a_cell(
     return False
 
 
-__all__ = ["MAX_AXES", "MAX_COMBINATIONS", "MAX_TRIALS", "check"]
+__all__ = ["MAX_TRIALS", "check"]

@@ -20,12 +20,12 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from orchestrator.condition_checks import MAX_COMBINATIONS
 from orchestrator.conditions import combinations, contains, count_combinations, value_key
 from orchestrator.errors import GraspcampError
 from orchestrator.expand import count, expand, iter_trials
 from orchestrator.prepare import rename
 from orchestrator.spec import Conditions, load, load_text
-from orchestrator.spec_checks import MAX_COMBINATIONS
 from orchestrator.spec_errors import SpecError
 from tests.orchestrator.service_server import null_spec
 
