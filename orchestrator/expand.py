@@ -221,20 +221,7 @@ class Expansion:
             "cells": [c.to_dict() for c in self.cells],
         }
         if with_trials:
-            out["trials"] = [
-                {
-                    "key": t.key,
-                    "block": t.block,
-                    "policy": t.policy,
-                    "trained_on": t.trained_on,
-                    "object": t.object,
-                    "condition": t.condition_label,
-                    "index": t.index,
-                    "seed": t.seed,
-                    "training_key": t.training_key,
-                }
-                for t in self.trials
-            ]
+            out["trials"] = [trial_summary(t) for t in self.trials]
         return out
 
 
@@ -252,6 +239,29 @@ def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
     expander = _Expander(spec, spec_hash(spec))
     for cell, context in expander.cells():
         yield from expander._trials(cell, *context)
+
+
+def iter_cells(spec: CampaignSpec) -> Iterator[Cell]:
+    """The cells of ``expand(spec)``, same order, one at a time, building no trial."""
+    from orchestrator.spec import spec_hash
+
+    for cell, _ in _Expander(spec, spec_hash(spec)).cells():
+        yield cell
+
+
+def trial_summary(t: TrialSpec) -> dict[str, Any]:
+    """One entry of ``trials`` in ``graspcamp expand --format json --trials``."""
+    return {
+        "key": t.key,
+        "block": t.block,
+        "policy": t.policy,
+        "trained_on": t.trained_on,
+        "object": t.object,
+        "condition": t.condition_label,
+        "index": t.index,
+        "seed": t.seed,
+        "training_key": t.training_key,
+    }
 
 
 @dataclass(frozen=True, slots=True)

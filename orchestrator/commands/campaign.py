@@ -20,7 +20,7 @@ from orchestrator.commands import root
 from orchestrator.errors import GraspcampError
 
 if TYPE_CHECKING:
-    from orchestrator.expand import Expansion
+    from orchestrator.expand import Counts
     from orchestrator.spec import CampaignSpec
 
 SpecArgument = Annotated[Path, typer.Argument(help="Campaign YAML file.", show_default=False)]
@@ -49,12 +49,6 @@ def _load(path: Path) -> CampaignSpec:
         ) from e
 
 
-def _expand(path: Path) -> Expansion:
-    from orchestrator.expand import expand
-
-    return expand(_load(path))
-
-
 @root.command()
 def validate(spec: SpecArgument) -> None:
     """Check a campaign spec; print its counts, or every problem with file:line:column."""
@@ -81,17 +75,19 @@ def expand(
     ] = False,
 ) -> None:
     """Show the cells (block, policy, trained_on, object, condition, trials) of a campaign."""
-    expansion = _expand(spec)
+    from orchestrator.expand import count, iter_cells, iter_trials
+
+    loaded = _load(spec)
+    counts = count(loaded)  # the header by arithmetic; cells and trials then stream out
     if format is OutputFormat.json:
-        json.dump(expansion.summary(with_trials=trials), sys.stdout, indent=2)
-        sys.stdout.write("\n")
+        _stream_json(loaded, counts, with_trials=trials)
         return
     out = Console(highlight=False)
-    table = Table(title=f"{expansion.campaign}  (spec {expansion.spec_hash[:12]})")
+    table = Table(title=f"{counts.campaign}  (spec {counts.spec_hash[:12]})")
     for column in ("block", "policy", "trained_on", "object", "condition"):
         table.add_column(column)
     table.add_column("trials", justify="right")
-    for cell in expansion.cells:
+    for cell in iter_cells(loaded):
         table.add_row(
             cell.block,
             cell.policy,
@@ -101,20 +97,42 @@ def expand(
             str(cell.trials),
         )
     out.print(table)
-    blocks = ", ".join(f"{b} {n}" for b, n in expansion.blocks.items())
+    blocks = ", ".join(f"{b} {n}" for b, n in counts.blocks.items())
     out.print(
-        f"total {expansion.total} trials ({blocks}); {len(expansion.jobs)} training jobs",
-        markup=False,
+        f"total {counts.total} trials ({blocks}); {len(counts.jobs)} training jobs", markup=False
     )
     if trials:
-        # Plain lines, not a rich table: a campaign may have 100k trials.
-        lines = ["key\tseed\tblock\tpolicy\ttrained_on\tobject\tcondition\tindex"]
-        lines += [
-            f"{t.key}\t{t.seed}\t{t.block}\t{t.policy}\t{t.trained_on or '-'}\t{t.object}"
-            f"\t{t.condition_label}\t{t.index}"
-            for t in expansion.trials
-        ]
-        sys.stdout.write("\n".join(lines) + "\n")
+        # Plain lines, not a rich table, written as they come: a campaign may have 1M trials.
+        sys.stdout.write("key\tseed\tblock\tpolicy\ttrained_on\tobject\tcondition\tindex\n")
+        for t in iter_trials(loaded):
+            sys.stdout.write(
+                f"{t.key}\t{t.seed}\t{t.block}\t{t.policy}\t{t.trained_on or '-'}\t{t.object}"
+                f"\t{t.condition_label}\t{t.index}\n"
+            )
+
+
+def _stream_json(spec: CampaignSpec, counts: Counts, *, with_trials: bool) -> None:
+    """``Expansion.summary()``'s document, written entry by entry (constant memory)."""
+    from orchestrator.expand import iter_cells, iter_trials, trial_summary
+
+    write = sys.stdout.write
+    head = {
+        "campaign": counts.campaign,
+        "spec_hash": counts.spec_hash,
+        "total": counts.total,
+        "blocks": counts.blocks,
+        "training_jobs": len(counts.jobs),
+    }
+    write(json.dumps(head, indent=2)[:-2] + ',\n  "cells": [')
+    for i, cell in enumerate(iter_cells(spec)):
+        write(("," if i else "") + "\n    " + json.dumps(cell.to_dict()))
+    write("\n  ]")
+    if with_trials:
+        write(',\n  "trials": [')
+        for i, t in enumerate(iter_trials(spec)):
+            write(("," if i else "") + "\n    " + json.dumps(trial_summary(t)))
+        write("\n  ]")
+    write("\n}\n")
 
 
 @root.command()
