@@ -66,7 +66,7 @@ is the trial's fit key.
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -231,33 +231,10 @@ class Expansion:
             "training_jobs": len(self.jobs),
             "cells": [c.to_dict() for c in self.cells],
             "variants": {p: list(v) for p, v in self.variants.items()},
-            "jobs": [
-                {
-                    "key": j.key,
-                    "kind": j.kind,
-                    "policy_type": j.policy_type,
-                    "object": j.object,
-                    "seed": j.seed,
-                    "policies": list(self.job_policies.get(j.key, [])),
-                }
-                for j in self.jobs
-            ],
+            "jobs": job_summaries(self.jobs, self.job_policies),
         }
         if with_trials:
-            out["trials"] = [
-                {
-                    "key": t.key,
-                    "block": t.block,
-                    "policy": t.policy,
-                    "trained_on": t.trained_on,
-                    "object": t.object,
-                    "condition": t.condition_label,
-                    "index": t.index,
-                    "seed": t.seed,
-                    "training_key": t.training_key,
-                }
-                for t in self.trials
-            ]
+            out["trials"] = [trial_summary(t) for t in self.trials]
         return out
 
 
@@ -281,6 +258,29 @@ def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
         yield from expander._trials(cell, *context)
 
 
+def iter_cells(spec: CampaignSpec) -> Iterator[Cell]:
+    """The cells of ``expand(spec)``, same order, one at a time, building no trial."""
+    from orchestrator.spec import spec_hash
+
+    for cell, _ in _Expander(spec, spec_hash(spec)).cells():
+        yield cell
+
+
+def trial_summary(t: TrialSpec) -> dict[str, Any]:
+    """One entry of ``trials`` in ``graspcamp expand --format json --trials``."""
+    return {
+        "key": t.key,
+        "block": t.block,
+        "policy": t.policy,
+        "trained_on": t.trained_on,
+        "object": t.object,
+        "condition": t.condition_label,
+        "index": t.index,
+        "seed": t.seed,
+        "training_key": t.training_key,
+    }
+
+
 @dataclass(frozen=True, slots=True)
 class Counts:
     """The sizes of ``expand(spec)`` without building a trial or a cell (``graspcamp validate``)."""
@@ -292,14 +292,29 @@ class Counts:
     blocks: dict[str, int]
     jobs: tuple[TrainingJob, ...]
     """The training jobs, built (they are few), in the order ``expand`` lists them."""
+    variants: dict[str, list[str]] = field(default_factory=dict)
+    """As ``Expansion.variants``."""
+    job_policies: dict[str, list[str]] = field(default_factory=dict)
+    """As ``Expansion.job_policies``."""
+
+
+def job_summaries(jobs: Iterable[TrainingJob], job_policies: Mapping[str, list[str]]) -> list[dict[str, Any]]:
+    """The ``jobs`` entries of ``graspcamp expand --format json``."""
+    return [
+        {"key": j.key, "kind": j.kind, "policy_type": j.policy_type, "object": j.object,
+         "seed": j.seed, "policies": list(job_policies.get(j.key, []))}
+        for j in jobs
+    ]  # fmt: skip
 
 
 def count(spec: CampaignSpec) -> Counts:
     """Trials, cells, per-block trials and training jobs of ``spec``, by arithmetic."""
     from orchestrator.spec import spec_hash
-    from orchestrator.sweeps import resolve
+    from orchestrator.sweeps import resolve, variant_names
 
-    return _Expander(resolve(spec), spec_hash(spec)).count()
+    counts = _Expander(resolve(spec), spec_hash(spec)).count()
+    counts.variants.update(variant_names(spec))
+    return counts
 
 
 class _Expander:
@@ -334,13 +349,18 @@ class _Expander:
             cells.append(cell)
             trials.extend(self._trials(cell, *context))
             blocks[cell.block] += cell.trials
+        return Expansion(
+            self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks,
+            job_policies=self.job_users(),
+        )
+
+    def job_users(self) -> dict[str, list[str]]:
+        """Training job key -> the policies whose trials need its artifact, in spec order."""
         users: dict[str, list[str]] = {}
         for (policy, _), key in self.fit_keys.items():
             if key is not None and policy not in users.setdefault(key, []):
                 users[key].append(policy)
-        return Expansion(
-            self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks, job_policies=users
-        )
+        return users
 
     def cells(self) -> Iterator[tuple[Cell, _CellContext]]:
         """Every cell in campaign order with (params, overrides, randomization, sim), lazily."""
@@ -379,7 +399,10 @@ class _Expander:
                 cells += len(pairs) * n
                 blocks[block.name] += len(pairs) * n * block.trials
         total = sum(blocks.values())
-        return Counts(self.spec.name, self.hash, total, cells, blocks, tuple(self.jobs.values()))
+        return Counts(
+            self.spec.name, self.hash, total, cells, blocks, tuple(self.jobs.values()),
+            job_policies=self.job_users(),
+        )
 
     def _conditions(
         self, block: Block

@@ -13,18 +13,19 @@ import itertools
 import random
 import tracemalloc
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any, cast
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from orchestrator.condition_checks import MAX_COMBINATIONS
 from orchestrator.conditions import combinations, contains, count_combinations, value_key
 from orchestrator.errors import GraspcampError
 from orchestrator.expand import count, expand, iter_trials
 from orchestrator.prepare import rename
 from orchestrator.spec import Conditions, load, load_text
-from orchestrator.spec_checks import MAX_COMBINATIONS
 from orchestrator.spec_errors import SpecError
 from tests.orchestrator.service_server import null_spec
 
@@ -293,3 +294,18 @@ def test_a_file_of_invalid_utf8_is_located(tmp_path: Any) -> None:
     path.write_bytes(null_spec("latin").encode().replace(b"main", b"m\xe4in"))
     with pytest.raises(SpecError, match=r"latin1.yaml:8:1: not UTF-8"):
         load(path)
+
+
+@pytest.mark.parametrize("name", ["nl\n", "artifacts", "graspcamp.sqlite"])
+def test_run_as_an_unsafe_name_is_refused_before_the_state_directory_exists(
+    graspcamp_home: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str
+) -> None:
+    from orchestrator.cli import main
+
+    path = tmp_path / "ok.yaml"
+    path.write_text(null_spec("ok"))
+    with pytest.raises(SystemExit) as exit_:
+        main(["run", str(path), "--as", name])
+    assert exit_.value.code == 2
+    assert "not a valid campaign name" in capsys.readouterr().err
+    assert not graspcamp_home.exists()
