@@ -3,7 +3,8 @@
 ``train.params`` of an ``rl`` policy holds the trainer's settings and the
 algorithm's hyper-parameters; the trainer's are checked here, where a mistake is
 still a located spec error rather than a job that fails after an hour:
-``total_timesteps`` (required, integer >= 1), ``n_envs`` and ``checkpoint_every``
+``total_timesteps`` or ``episodes`` (one is required, integer >= 1; a trainer whose
+budget is episodes, as seed 003's SAC, reads ``episodes``), ``n_envs`` and ``checkpoint_every``
 (integers >= 1), ``stop`` (a mapping of ``mean_return`` / ``success_rate``
 thresholds and an integer ``window``), ``eval_every`` (integer >= 1). The same
 rules apply to values a ``sweep`` gives them. The algorithm's own keys are the
@@ -21,7 +22,8 @@ from workers.policies import POLICIES
 if TYPE_CHECKING:
     from orchestrator.spec import CampaignSpec
 
-POSITIVE_INTS = ("total_timesteps", "n_envs", "checkpoint_every", "eval_every")
+POSITIVE_INTS = ("total_timesteps", "episodes", "n_envs", "checkpoint_every", "eval_every")
+BUDGETS = ("total_timesteps", "episodes")
 STOP_KEYS = ("mean_return", "success_rate", "window")
 
 
@@ -59,8 +61,9 @@ def check(spec: CampaignSpec) -> list[SpecIssue]:
         base = ("policies", name, "train", "params")
         hyper = entry.train.params
         swept = {p.removeprefix("train.params."): p for p in entry.sweep if p.startswith("train.params.")}
-        if "total_timesteps" not in hyper and "total_timesteps" not in swept:
-            out.append(issue(base[:-1], "a reinforcement-learning policy needs train.params.total_timesteps",
+        if not any(b in hyper or b in swept for b in BUDGETS):
+            out.append(issue(base[:-1], "a reinforcement-learning policy needs a budget: "
+                             "train.params.total_timesteps (or episodes)",
                              "add e.g. params: {total_timesteps: 100000}"))  # fmt: skip
         for key, value in hyper.items():
             out += _value_issues(key, value, (*base, key))
@@ -70,4 +73,4 @@ def check(spec: CampaignSpec) -> list[SpecIssue]:
     return out
 
 
-__all__ = ["POSITIVE_INTS", "STOP_KEYS", "check"]
+__all__ = ["BUDGETS", "POSITIVE_INTS", "STOP_KEYS", "check"]

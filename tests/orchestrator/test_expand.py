@@ -467,8 +467,8 @@ def test_sketch_trials_run_to_a_clear_not_implemented_error() -> None:
     from workers.policies import POLICIES
     from workers.trial import run_trial
 
-    trial = expand(load(CAMPAIGNS / "seed003_spaghetti.yaml")).trials[0]
+    trial = expand(load(CAMPAIGNS / "seed001_rlmp.yaml")).trials[0]
     assert POLICIES.metadata(trial.policy_type)["implemented"] is False
     result = run_trial(replace(trial, backend="null"))
     assert result.status == "errored"
-    assert "NotImplementedPolicyError" in str(result.error) and "seed 003" in str(result.error)
+    assert "NotImplementedPolicyError" in str(result.error) and "seed 001" in str(result.error)

@@ -87,7 +87,7 @@ def test_bad_sweeps_are_located_errors(sweep: str, message: str) -> None:
 @pytest.mark.parametrize(
     ("train_params", "message"),
     [
-        ("{batch_size: 64}", "needs train.params.total_timesteps"),
+        ("{batch_size: 64}", "needs a budget: train.params.total_timesteps"),
         ("{total_timesteps: 0}", "total_timesteps must be an integer >= 1, got 0"),
         ("{total_timesteps: 10, n_envs: 1.5}", "n_envs must be an integer >= 1, got 1.5"),
         ("{total_timesteps: 10, stop: {mean_retrun: 3}}", "did you mean 'mean_return'?"),

@@ -6,6 +6,6 @@ objects: [sphere]
 policies:
   trpo:
     type: trpo-hand-v1
-    train: {objects: [sphere], demonstrations: 10}
+    train: {objects: [sphere], demonstrations: 10, params: {total_timesteps: 1000}}
 blocks:
   - {name: main, policies: [trpo], trials: 2}
