@@ -56,6 +56,13 @@ POLICIES.register(
 )
 
 
+# Seed 001 (RLMP): tabular Q-learning / SARSA over tactile grasp states, seeded by
+# data-glove demonstrations, and the fixed-torque baseline (workers/policies/rlmp.py).
+POLICIES.register("rlmp-qlearning-v1", "workers.policies.rlmp:rlmp_qlearning", training="rl")
+POLICIES.register("rlmp-sarsa-v1", "workers.policies.rlmp:rlmp_sarsa", training="rl")
+POLICIES.register("rlmp-fixed-torque-v1", "workers.policies.rlmp:rlmp_fixed_torque", training="rl")
+
+
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     """Instantiate the policy of ``spec`` (cached per worker process by artifact)."""
     factory = POLICIES.load(spec.policy_type)
@@ -66,14 +73,6 @@ def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
 # --- Declared-only ids of the sketched campaigns of seeds 001-004 (engineer A, spec owner).
 # Registered so those campaigns validate and expand; building one raises
 # NotImplementedPolicyError (see workers/policies/declared.py) until its workload lands.
-POLICIES.register(
-    "rlmp-qlearning-v1", "workers.policies.declared:rlmp_qlearning",
-    training="per_object", demonstrations="non_haptic", implemented=False,
-)
-POLICIES.register(
-    "rlmp-sarsa-v1", "workers.policies.declared:rlmp_sarsa",
-    training="per_object", demonstrations="non_haptic", implemented=False,
-)
 POLICIES.register(
     "trpo-hand-v1", "workers.policies.declared:trpo_hand", training="pooled", implemented=False
 )

@@ -37,14 +37,6 @@ class DeclaredPolicy:
         )
 
 
-# Seed 001: RL-based multimodal perception (RLMP): a Q-table seeded from data-glove
-# demonstrations, refined online from 5x5 fingertip pressure matrices.
-rlmp_qlearning = DeclaredPolicy(
-    "rlmp-qlearning-v1", "001", "tactile Q-learning seeded by data-glove demonstrations"
-)
-rlmp_sarsa = DeclaredPolicy(
-    "rlmp-sarsa-v1", "001", "tactile SARSA seeded by data-glove demonstrations"
-)
 # Seed 002: TRPO with a (32, 32) MLP Gaussian policy on an anthropomorphic hand.
 trpo_hand = DeclaredPolicy("trpo-hand-v1", "002", "TRPO grasp-and-lift policy, optional touch")
 # Seed 003: SAC choosing a grasp pose and gripper width to portion a target weight.
