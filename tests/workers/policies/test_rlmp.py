@@ -1,0 +1,82 @@
+"""Seed 001's RLMP trainers under the RL contract: glove demos, Q-learning / SARSA, resume, trials."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from workers.errors import WorkerError
+from workers.policies import POLICIES
+from workers.policies.rlmp import read_meta, rlmp_fixed_torque, rlmp_qlearning, rlmp_sarsa
+from workers.training.rl import LocalSession, RLJob
+from workers.training.tabular import TabularConfig, td_update
+from workers.trial import TrialSpec, run_trial
+
+HYPER = {"operators": 2, "demos_per_operator": 1, "epochs": 4, "checkpoint_every": 2}
+
+
+def _job(**params: object) -> RLJob:
+    return RLJob(key="k", policy_type="rlmp-qlearning-v1", objects=("rubber_doll",),
+                 policy_params={"gamma": 0.3, **params}, hyper=HYPER, seed=5)
+
+
+def test_the_registry_builds_rl_trained_policies() -> None:
+    for pid in ("rlmp-qlearning-v1", "rlmp-sarsa-v1", "rlmp-fixed-torque-v1"):
+        assert POLICIES.metadata(pid).get("training") == "rl"
+        assert hasattr(POLICIES.load(pid), "train_rl")
+
+
+def test_the_update_rules_differ_as_the_paper_writes_them() -> None:
+    q = np.array([[0.0, 0.0, 0.0], [1.0, 5.0, 2.0], [0.0, 0.0, 0.0]])
+    ql, sa = q.copy(), q.copy()
+    td_update(ql, TabularConfig("qlearning", gamma=0.5, alpha=0.2), 0, 1, 1.0, 1, 2, 0.2)
+    td_update(sa, TabularConfig("sarsa", gamma=0.5, alpha=0.2), 0, 1, 1.0, 1, 2, 0.2)
+    assert ql[0, 1] == pytest.approx(0.2 * (1.0 + 0.5 * 5.0))  # max over next actions
+    assert sa[0, 1] == pytest.approx(0.2 * (1.0 + 0.5 * 2.0))  # the next action taken
+
+
+def test_qlearning_trains_logs_fig8_figures_and_grasps_in_a_trial() -> None:
+    session = LocalSession(_job())
+    artifact = rlmp_qlearning.train_rl(session)
+    meta = read_meta(artifact)
+    assert [s for s, _ in session.curve] == [1, 2, 3, 4]
+    assert all({"mean_q", "max_dq", "success_rate", "mean_return"} <= set(m) for _, m in session.curve)
+    assert [c.step for c in session.checkpoints] == [0, 2, 4]  # after the demos, then every 2 epochs
+    o = meta["objects"]["rubber_doll"]
+    assert o["band"][0] < o["band"][1] and o["tau0"] > 0
+    assert meta["tables"]["rubber_doll"] != meta["initial_tables"]["rubber_doll"]  # it learned
+    assert set(meta["glove_mapping_errors"]) == {"theta_imu", "theta_flex", "theta_fused"}
+    spec = TrialSpec(key="t0", campaign="c", spec_hash="h", block="b", policy="q", policy_type="rlmp-qlearning-v1",
+                     object="rubber_doll", index=0, seed=11, success={"min_prehensile": 4.0, "min_quality": 3.0},
+                     logging={"enabled": False})
+    result = run_trial(spec, artifact)
+    assert result.error is None and result.outcome is not None
+    assert 0.0 <= result.outcome.prehensile_score <= 4.0
+    other = run_trial(dataclasses.replace(spec, key="t1", object="paper_cup"), artifact)
+    assert other.outcome is None and "cannot grasp 'paper_cup'" in (other.error or "")
+
+
+def test_an_interrupted_run_resumes_to_the_same_tables() -> None:
+    whole = read_meta(rlmp_sarsa.train_rl(LocalSession(_job())))
+    first = LocalSession(_job())
+    first.stop_after_checkpoints = 2  # the demos, then epoch 2
+    rlmp_sarsa.train_rl(first)
+    assert first.last_checkpoint is not None and first.last_checkpoint.step == 2
+    resumed = read_meta(rlmp_sarsa.train_rl(LocalSession(_job(), resume=first.last_checkpoint)))
+    assert resumed["tables"] == whole["tables"] and resumed["curve"] == whole["curve"]
+
+
+def test_the_baseline_learns_nothing_and_grips_with_the_demonstrations_mean_torque() -> None:
+    session = LocalSession(_job())
+    meta = read_meta(rlmp_fixed_torque.train_rl(session))
+    assert session.curve == [] and meta["epochs"] == 0
+    assert meta["baseline_grip_nm"] == pytest.approx(meta["objects"]["rubber_doll"]["tau0"])
+
+
+def test_bad_parameters_name_the_key() -> None:
+    with pytest.raises(WorkerError, match="did you mean 'gamma'"):
+        rlmp_qlearning.train_rl(LocalSession(_job(gama=0.3)))
+    with pytest.raises(WorkerError, match="out of range"):
+        rlmp_qlearning.train_rl(LocalSession(_job(gamma=1.5)))
