@@ -277,9 +277,13 @@ def test_block_backend_and_randomization_overrides() -> None:
 
 
 def test_sketch_campaigns_expand_with_their_papers_counts() -> None:
-    counts = {p.stem: expand(load(p)).blocks for p in CAMPAIGNS.glob("seed00*.yaml")}
+    counts = {
+        p.stem: expand(load(p)).blocks
+        for p in CAMPAIGNS.glob("seed00*.yaml")
+        if not p.stem.endswith("_reference")  # the papers' figures, not campaigns
+    }
     assert counts["seed004_touch_primitives"]["handover"] == 22 * 29 * 3 == 1914
-    assert counts["seed001_rlmp"] == {"rl": 6 * 4 * 20}
+    assert counts["seed001_rlmp"] == {"rl": 7 * 4 * 20, "fig8": 12 * 4 * 5}
     assert counts["seed002_drl_hand"]["generalization"] == 2 * 7 * 125
     assert counts["seed003_spaghetti"] == {"evaluation": 2 * 2 * 100}
 
