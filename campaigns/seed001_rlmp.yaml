@@ -53,11 +53,14 @@ policies:
   sarsa_g01: {type: rlmp-sarsa-v1, params: {gamma: 0.1, epsilon: 0.4, alpha: 0.2}, train: *paper}
   sarsa_g03: {type: rlmp-sarsa-v1, params: {gamma: 0.3, epsilon: 0.4, alpha: 0.2}, train: *paper}
   sarsa_g05: {type: rlmp-sarsa-v1, params: {gamma: 0.5, epsilon: 0.4, alpha: 0.2}, train: *paper}
-  fixed_torque: {type: rlmp-fixed-torque-v1, train: {objects: *four, params: {operators: 8, demos_per_operator: 10, epochs: 0}}}
+  fixed_torque: {type: rlmp-fixed-torque-v1, train: &demos {objects: *four, params: {operators: 8, demos_per_operator: 10, epochs: 0}}}
+  # The ablation of the learning: each object's own demonstrated mean torque, held fixed.
+  fixed_torque_per_object: {type: rlmp-fixed-torque-v1, params: {per_object: true}, train: *demos}
 
 blocks:
   - name: rl
-    policies: [qlearning_g01, qlearning_g03, qlearning_g05, sarsa_g01, sarsa_g03, sarsa_g05, fixed_torque]
+    policies: [qlearning_g01, qlearning_g03, qlearning_g05, sarsa_g01, sarsa_g03, sarsa_g05, fixed_torque,
+               fixed_torque_per_object]
     objects: [rubber_doll, elastic_ball, plastic_cup, paper_cup]
     trials: 20   # the paper gives no count; 20 per cell
   - name: fig8
@@ -80,4 +83,5 @@ analysis:
     - {a: qlearning_g05, b: fixed_torque, test: mcnemar, pair_by: cell, blocks: [rl]}
     - {a: sarsa_g05, b: fixed_torque, test: mcnemar, pair_by: cell, blocks: [rl]}
     - {a: qlearning_g05, b: sarsa_g05, test: mcnemar, pair_by: cell, blocks: [rl]}
+    - {a: qlearning_g05, b: fixed_torque_per_object, test: mcnemar, pair_by: cell, blocks: [rl]}
     - {a: qlearning_g01, b: qlearning_g05, test: wilcoxon, pair_by: object, blocks: [rl]}

@@ -206,6 +206,11 @@ class RLMPFactory:
         meta = read_meta(artifact)
         decision_every = int(meta["hyper"]["decision_every"])
         if self.algorithm is None:
+            unknown = sorted(set(params) - {"per_object"})
+            if unknown:
+                raise WorkerError(f"rlmp-fixed-torque-v1 params: unknown key {unknown[0]!r}", hint="known: per_object")
+            if params.get("per_object"):
+                return TorqueGraspPolicy(_FixedByObject(meta), decision_every)
             return TorqueGraspPolicy(FixedGrip(float(meta["baseline_grip_nm"])), decision_every)
         return TorqueGraspPolicy(_GreedyByObject(meta), decision_every)
 
@@ -215,7 +220,10 @@ class RLMPFactory:
 
         job = session.job
         hyper = _hyper(job.hyper)
-        cfg = TabularConfig.from_mapping(self.algorithm or "qlearning", job.policy_params)
+        params = dict(job.policy_params)
+        if self.algorithm is None:
+            params.pop("per_object", None)  # the baseline's trial-time switch
+        cfg = TabularConfig.from_mapping(self.algorithm or "qlearning", params)
         if not job.objects:
             raise WorkerError(f"rl job {job.key}: no training objects")
         episodes = _Episodes(job)
@@ -329,6 +337,22 @@ def _initialise(sets: Mapping[str, Any], cfg: TabularConfig, episodes: _Episodes
         tables[obj] = q.tolist()
     return {"objects": objects, "tables": tables, "initial_tables": dict(tables),
             "baseline_grip_nm": float(np.mean(grips))}
+
+
+class _FixedByObject(FixedGrip):
+    """The ablation of the learning: each object's own demonstrated mean torque, held fixed."""
+
+    def __init__(self, meta: Mapping[str, Any]) -> None:
+        super().__init__(0.0)
+        self.meta = meta
+
+    def start(self, context: Mapping[str, Any]) -> float:
+        spec = context.get("spec")
+        obj = context.get("object") or (spec.object if spec is not None else None)
+        if obj not in self.meta["objects"]:
+            raise WorkerError(f"rlmp baseline trained on {sorted(self.meta['objects'])} cannot grasp {obj!r}",
+                              hint="add the object to the policy's train.objects")
+        return float(self.meta["objects"][obj]["tau0"])
 
 
 class _GreedyByObject:

@@ -163,7 +163,10 @@ class TorqueGraspPolicy:
         nominal = plan.motor_target(t_next)
         if phase in ("grasp", "lift", "transport", "place"):
             if phase != "grasp" and self._steps % self.decision_every == 0:
-                self.grip_nm = float(self.controller.decide(observation, self.grip_nm))
+                # The safety constraint bounds the command itself, not only what reaches the
+                # motors: "tighten" at the limit must not wind up a debt that "loosen" repays.
+                grip = float(self.controller.decide(observation, self.grip_nm))
+                self.grip_nm = min(max(0.0, grip), TORQUE_SUM_MAX_NM)
             m = self.motors
             squeeze = m.targets(observation["f_mot"], m.per_finger(self.grip_nm))
             # Close no faster than the nominal plan (a finger slamming into a cup at full

@@ -75,6 +75,30 @@ def test_the_baseline_learns_nothing_and_grips_with_the_demonstrations_mean_torq
     assert meta["baseline_grip_nm"] == pytest.approx(meta["objects"]["rubber_doll"]["tau0"])
 
 
+def test_the_per_object_baseline_grips_each_object_with_its_own_mean_and_commands_stay_bounded() -> None:
+    artifact = rlmp_fixed_torque.train_rl(LocalSession(_job()))
+    meta = read_meta(artifact)
+    policy = rlmp_fixed_torque({"per_object": True}, artifact)
+    assert policy.controller.start({"object": "rubber_doll"}) == pytest.approx(meta["objects"]["rubber_doll"]["tau0"])
+    with pytest.raises(WorkerError, match="unknown key 'per_objet'"):
+        rlmp_fixed_torque({"per_objet": True}, artifact)
+    learned = rlmp_qlearning({}, rlmp_qlearning.train_rl(LocalSession(_job())))
+    spec = TrialSpec(key="t2", campaign="c", spec_hash="h", block="b", policy="q", policy_type="rlmp-qlearning-v1",
+                     object="rubber_doll", index=0, seed=3, logging={"enabled": False})
+    from workers.sim.runner import run_sim_trial
+
+    grips = []
+    original = learned.act
+
+    def act(obs: object) -> object:
+        grips.append(learned.grip_nm)
+        return original(obs)  # type: ignore[arg-type]
+
+    learned.act = act  # type: ignore[method-assign]
+    run_sim_trial(spec, learned)
+    assert 0.0 <= min(grips) and max(grips) <= 1.5  # the paper's sum |tau| <= 1.5 N m
+
+
 def test_bad_parameters_name_the_key() -> None:
     with pytest.raises(WorkerError, match="did you mean 'gamma'"):
         rlmp_qlearning.train_rl(LocalSession(_job(gama=0.3)))
