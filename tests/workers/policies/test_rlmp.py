@@ -94,9 +94,9 @@ def test_the_per_object_baseline_grips_each_object_with_its_own_mean_and_command
         grips.append(learned.grip_nm)
         return original(obs)  # type: ignore[arg-type]
 
-    learned.act = act  # type: ignore[method-assign]
+    learned.act = act  # type: ignore[method-assign,assignment]
     run_sim_trial(spec, learned)
-    assert 0.0 <= min(grips) and max(grips) <= 1.5  # the paper's sum |tau| <= 1.5 N m
+    assert min(grips) >= 0.0 and max(grips) <= 1.5  # the paper's sum |tau| <= 1.5 N m
 
 
 def test_bad_parameters_name_the_key() -> None:
