@@ -1,12 +1,13 @@
 # Seed 001 reduced to run on 2 shared cores in minutes: the paper's 2 x 3 sweep
 # ({Q-learning, SARSA} x gamma {0.1, 0.3, 0.5}, initialised from the glove
-# demonstrations) against the fixed-torque baseline on the four objects, plus the
-# tactile DCNN trained by qlearning_g05. Budgets: one demonstration per operator
-# and object (32 per policy), 15 learning epochs, 6 trials per cell. The
-# full-scale version is campaigns/seed001_rlmp.yaml; the paper's figures are in
-# campaigns/seed001_reference.yaml.
+# demonstrations) against the fixed-torque baseline (the demonstrations' mean torque
+# over all objects) and its per-object ablation on the four objects, plus the tactile
+# DCNN (trained by `qlearning_g05_dcnn`: the same training as qlearning[gamma=0.5] plus the
+# DCNN stage). Budgets: one demonstration per operator and object (32 per policy),
+# 15 learning epochs, 6 trials per cell. The full-scale version is
+# campaigns/seed001_rlmp.yaml; the paper's figures: campaigns/reference/seed001_rlmp.yaml.
 name: seed001_rlmp_reduced
-description: "Seed 001 at smoke-test scale: the 2 x 3 RL sweep, the fixed-torque baseline, the DCNN."
+description: "Seed 001 at smoke-test scale: the 2 x 3 RL sweep, the fixed-torque baselines, the DCNN."
 seed: 1
 backend: sim
 
@@ -17,23 +18,27 @@ objects:
   paper_cup:
 
 policies:
-  qlearning_g01: {type: rlmp-qlearning-v1, params: {gamma: 0.1, epsilon: 0.4, alpha: 0.2}, train: &small {objects: &four [rubber_doll, elastic_ball, plastic_cup, paper_cup], params: {operators: 8, demos_per_operator: 1, epochs: 15, checkpoint_every: 5}}}
-  qlearning_g03: {type: rlmp-qlearning-v1, params: {gamma: 0.3, epsilon: 0.4, alpha: 0.2}, train: *small}
-  qlearning_g05:
+  qlearning:
+    type: rlmp-qlearning-v1
+    params: {epsilon: 0.4, alpha: 0.2}
+    train: &small {objects: &four [rubber_doll, elastic_ball, plastic_cup, paper_cup], params: {operators: 8, demos_per_operator: 1, total_timesteps: 15, checkpoint_every: 5}}
+    sweep: {params.gamma: [0.1, 0.3, 0.5]}
+  sarsa:
+    type: rlmp-sarsa-v1
+    params: {epsilon: 0.4, alpha: 0.2}
+    train: *small
+    sweep: {params.gamma: [0.1, 0.3, 0.5]}
+  qlearning_g05_dcnn:
     type: rlmp-qlearning-v1
     params: {gamma: 0.5, epsilon: 0.4, alpha: 0.2}
-    train: {objects: *four, params: {operators: 8, demos_per_operator: 1, epochs: 15, checkpoint_every: 5, dcnn_grasps: 8}}
-  sarsa_g01: {type: rlmp-sarsa-v1, params: {gamma: 0.1, epsilon: 0.4, alpha: 0.2}, train: *small}
-  sarsa_g03: {type: rlmp-sarsa-v1, params: {gamma: 0.3, epsilon: 0.4, alpha: 0.2}, train: *small}
-  sarsa_g05: {type: rlmp-sarsa-v1, params: {gamma: 0.5, epsilon: 0.4, alpha: 0.2}, train: *small}
-  fixed_torque: {type: rlmp-fixed-torque-v1, train: &demos {objects: *four, params: {operators: 8, demos_per_operator: 1, epochs: 0}}}
+    train: {objects: *four, params: {operators: 8, demos_per_operator: 1, total_timesteps: 15, checkpoint_every: 5, dcnn_grasps: 8}}
+  fixed_torque: {type: rlmp-fixed-torque-v1, train: &demos {objects: *four, params: {operators: 8, demos_per_operator: 1, total_timesteps: 1}}}
   # The ablation of the learning: each object's own demonstrated mean torque, held fixed.
   fixed_torque_per_object: {type: rlmp-fixed-torque-v1, params: {per_object: true}, train: *demos}
 
 blocks:
   - name: rl
-    policies: [qlearning_g01, qlearning_g03, qlearning_g05, sarsa_g01, sarsa_g03, sarsa_g05, fixed_torque,
-               fixed_torque_per_object]
+    policies: [qlearning, sarsa, qlearning_g05_dcnn, fixed_torque, fixed_torque_per_object]
     objects: [rubber_doll, elastic_ball, plastic_cup, paper_cup]
     trials: 6
 
@@ -47,8 +52,7 @@ success:
   min_quality: 3.0
 
 analysis:
-  comparisons:
-    - {a: qlearning_g05, b: fixed_torque, test: mcnemar, pair_by: cell}
-    - {a: sarsa_g05, b: fixed_torque, test: mcnemar, pair_by: cell}
-    - {a: qlearning_g05, b: sarsa_g05, test: mcnemar, pair_by: cell}
-    - {a: qlearning_g05, b: fixed_torque_per_object, test: mcnemar, pair_by: cell}
+  comparisons:   # sweep variants (qlearning[gamma=0.5]...) are compared with `graspcamp report --compare`
+    - {a: qlearning_g05_dcnn, b: fixed_torque, test: mcnemar, pair_by: cell}
+    - {a: qlearning_g05_dcnn, b: fixed_torque_per_object, test: mcnemar, pair_by: cell}
+    - {a: fixed_torque_per_object, b: fixed_torque, test: mcnemar, pair_by: cell}

@@ -283,7 +283,7 @@ def test_sketch_campaigns_expand_with_their_papers_counts() -> None:
         if not p.stem.endswith("_reference")  # the papers' figures, not campaigns
     }
     assert counts["seed004_touch_primitives"]["handover"] == 22 * 29 * 3 == 1914
-    assert counts["seed001_rlmp"] == {"rl": 8 * 4 * 20, "fig8": 12 * 4 * 5}
+    assert counts["seed001_rlmp"] == {"rl": (3 + 3 + 1 + 2) * 4 * 20, "fig8": 12 * 4 * 5}
     assert counts["seed002_drl_hand"]["generalization"] == 2 * 7 * 125
     assert counts["seed003_spaghetti"] == {"evaluation": 2 * 2 * 100}
 

@@ -9,14 +9,15 @@
    fingertip force (its middle 70%), the initial grip torque (their mean), and
    the initial Q-table (one pass of the algorithm's own update over the
    demonstrated transitions; or the paper's hand-set Q1 / Q2 with ``q_init``).
-2. **Online learning**: ``epochs`` traversals, each one grasp of every training
+2. **Online learning**: ``total_timesteps`` epochs (the contract's name for the
+   length of training; here one step of the curve is one epoch), each one grasp of every training
    object with an epsilon-greedy controller that updates its table after every
    decision (:mod:`workers.training.tabular`). Every epoch logs the Q-value
    figures of the paper's Fig. 8 (``mean_q``, ``max_dq``) plus the epoch's
    ``success_rate`` and ``mean_return``.
 
 ``rlmp-fixed-torque-v1`` is the baseline the issue asks for: the same
-demonstrations, no learning, one grip torque for every object (the mean torque
+demonstrations, no learning (``total_timesteps`` is ignored), one grip torque for every object (the mean torque
 of all the successful demonstrations). For trials each factory returns a
 :class:`~workers.policies.rlmp_control.TorqueGraspPolicy`; the learned one acts
 greedily on the table of the trial's object.
@@ -56,7 +57,7 @@ from workers.training.tabular import (
 
 FORMAT = "graspcamp.rlmp/1"
 HYPER_DEFAULTS: Mapping[str, Any] = {
-    "operators": 8, "demos_per_operator": 10, "epochs": 60, "checkpoint_every": 10,
+    "operators": 8, "demos_per_operator": 10, "total_timesteps": 60, "checkpoint_every": 10,
     "decision_every": 5, "torque_step_nm": 0.15,
     # Stage 3 (optional): the tactile DCNN, on snapshots of this many greedy grasps per object.
     "dcnn_grasps": 0, "dcnn_taxel_cols": 1, "dcnn_loss": "mse", "dcnn_max_epochs": 300,
@@ -76,8 +77,9 @@ def _hyper(job_hyper: Mapping[str, Any]) -> dict[str, Any]:
                 hint=f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(HYPER_DEFAULTS),
             )
         out[k] = v
-    for k in ("operators", "demos_per_operator", "epochs", "checkpoint_every", "decision_every", "dcnn_grasps"):
-        if int(out[k]) < (0 if k in ("epochs", "dcnn_grasps") else 1):
+    for k in ("operators", "demos_per_operator", "total_timesteps", "checkpoint_every", "decision_every",
+              "dcnn_grasps"):
+        if int(out[k]) < (0 if k == "dcnn_grasps" else 1):
             raise WorkerError(f"rlmp train.params.{k} = {out[k]} must be a positive integer")
     if not 0.0 < float(out["torque_step_nm"]) <= 0.2:
         raise WorkerError("rlmp train.params.torque_step_nm must be in (0, 0.2] N m (the paper's bound)")
@@ -252,7 +254,7 @@ class RLMPFactory:
         else:
             rng = np.random.default_rng([int(job.seed), 101])
         # Stage 2: online learning (the baseline has nothing to learn).
-        epochs = int(hyper["epochs"]) if self.algorithm is not None else 0
+        epochs = int(hyper["total_timesteps"]) if self.algorithm is not None else 0
         while state["epoch"] < epochs and not session.stop_requested():
             e = state["epoch"]
             point: dict[str, float] = {}

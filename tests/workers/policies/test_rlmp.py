@@ -14,7 +14,7 @@ from workers.training.rl import LocalSession, RLJob
 from workers.training.tabular import TabularConfig, td_update
 from workers.trial import TrialSpec, run_trial
 
-HYPER = {"operators": 2, "demos_per_operator": 1, "epochs": 4, "checkpoint_every": 2}
+HYPER = {"operators": 2, "demos_per_operator": 1, "total_timesteps": 4, "checkpoint_every": 2}
 
 
 def _job(**params: object) -> RLJob:
