@@ -16,9 +16,10 @@
 #   DCNN on snapshots of 50 greedy grasps per object (held-out grasps; accuracy,
 #   confusion and precision / recall in its artifact, results.classification).
 # The paper's published figures: campaigns/reference/seed001_rlmp.yaml.
-# Cost, from the reduced run's measured figures (README "Seed 001"): 19 training
-# jobs of 320 demonstrations + 400 learning grasps each, ~0.3 s per grasp on one
-# core: ~4 min per job, ~75 core-minutes in all, plus 880 trials (~4 min).
+# Cost, from measured figures (README "Seed 001"): one simulated grasp takes 0.3-0.6 s
+# on one (shared) core; 21 training jobs x (320 demonstrations + 400 learning grasps),
+# 200 DCNN grasps and 960 trials are ~16,300 grasps: 1.4-2.7 core-hours. The reduced
+# campaign (216 trials, 9 jobs) took 12.4 min on this machine's two shared cores.
 name: seed001_rlmp
 description: Tactile RL (Q-learning / SARSA, three discount factors) on four objects, glove demonstrations, tactile DCNN.
 seed: 1
