@@ -7,7 +7,13 @@ import pytest
 import torch
 
 from workers.errors import WorkerError
-from workers.training.tactile_cnn import SnapshotSet, build_model, split_by_grasp, tactile_image, train_dcnn
+from workers.training.tactile_cnn import (
+    SnapshotSet,
+    build_model,
+    split_by_grasp,
+    tactile_image,
+    train_dcnn,
+)
 
 
 @pytest.mark.parametrize("shape", [(25, 5), (27, 1)])
