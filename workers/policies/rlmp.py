@@ -16,6 +16,11 @@
    figures of the paper's Fig. 8 (``mean_q``, ``max_dq``) plus the epoch's
    ``success_rate`` and ``mean_return``.
 
+3. **Tactile DCNN** (optional, ``dcnn_grasps > 0``): that many greedy grasps of every
+   object with the learned tables, the DCNN trained on the successful ones' snapshots
+   (:mod:`workers.training.tactile_cnn`); its curve points are logged as ``dcnn/*``. The
+   stage is checkpointed once, when done: an interruption inside it redoes it.
+
 ``rlmp-fixed-torque-v1`` is the baseline the issue asks for: the same
 demonstrations, no learning (``total_timesteps`` is ignored), one grip torque for every object (the mean torque
 of all the successful demonstrations). For trials each factory returns a
