@@ -19,7 +19,7 @@
 # Cost, from measured figures (README "Seed 001"): one simulated grasp takes 0.3-0.6 s
 # on one (shared) core; 21 training jobs x (320 demonstrations + 400 learning grasps),
 # 200 DCNN grasps and 960 trials are ~16,300 grasps: 1.4-2.7 core-hours. The reduced
-# campaign (216 trials, 9 jobs) took 12.4 min on this machine's two shared cores.
+# campaign (216 trials, 9 jobs) took 6.1-12.4 min on this machine's two shared cores.
 name: seed001_rlmp
 description: Tactile RL (Q-learning / SARSA, three discount factors) on four objects, glove demonstrations, tactile DCNN.
 seed: 1
