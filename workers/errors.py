@@ -37,10 +37,6 @@ class UnknownIdError(WorkerError, KeyError):
         return WorkerError.__str__(self)
 
 
-class NotImplementedPolicyError(WorkerError):
-    """A policy id that is declared (so specs validate) but has no implementation yet."""
-
-
 class PhysicsError(WorkerError):
     """The simulation became unstable (NaN, warnings, exploding penetration).
 

@@ -277,9 +277,13 @@ def test_block_backend_and_randomization_overrides() -> None:
 
 
 def test_sketch_campaigns_expand_with_their_papers_counts() -> None:
-    counts = {p.stem: expand(load(p)).blocks for p in CAMPAIGNS.glob("seed00*.yaml")}
+    counts = {
+        p.stem: expand(load(p)).blocks
+        for p in CAMPAIGNS.glob("seed00*.yaml")
+        if not p.stem.endswith("_reference")  # the papers' figures, not campaigns
+    }
     assert counts["seed004_touch_primitives"]["handover"] == 22 * 29 * 3 == 1914
-    assert counts["seed001_rlmp"] == {"rl": 6 * 4 * 20}
+    assert counts["seed001_rlmp"] == {"rl": (3 + 3 + 1 + 2) * 4 * 20, "fig8": 12 * 4 * 5}
     assert counts["seed002_drl_hand"]["generalization"] == 2 * 7 * 125
     # Table 3: three policies (two SAC models and the random floor) x 2 trial sets x 100;
     # Table 4: the augmented model and the floor on udon, champon, soba, 50 grasps each.
@@ -459,16 +463,3 @@ def test_axes_named_like_sim_settings_set_them_per_trial() -> None:
     assert all(t.sim["max_lin_speed"] == 0.2 and "reward" not in t.sim for t in station)
     grid = [t for t in expand(spec).trials if t.block == "grid"]
     assert all(t.sim["duration_s"] == 8.0 for t in grid)
-
-
-def test_sketch_trials_run_to_a_clear_not_implemented_error() -> None:
-    from dataclasses import replace
-
-    from workers.policies import POLICIES
-    from workers.trial import run_trial
-
-    trial = expand(load(CAMPAIGNS / "seed001_rlmp.yaml")).trials[0]
-    assert POLICIES.metadata(trial.policy_type)["implemented"] is False
-    result = run_trial(replace(trial, backend="null"))
-    assert result.status == "errored"
-    assert "NotImplementedPolicyError" in str(result.error) and "seed 001" in str(result.error)

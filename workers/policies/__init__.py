@@ -10,14 +10,13 @@ the implementation):
 
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
   object), ``"pooled"`` (one fit over every training object's demonstrations) or
-  ``"rl"`` (trained by reinforcement learning: the factory has ``train_rl(session)``).
-- ``scene``: the sim scene its trials run in (default: the produce hand's).
-- ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
-- ``training="rl"``: one reinforcement-learning job per policy (pooled over its
-  ``train.objects``); the factory has ``train_rl(session) -> bytes`` (see
+  ``"rl"`` (one reinforcement-learning job per policy, pooled over its
+  ``train.objects``; the factory has ``train_rl(session) -> bytes``, see
   ``workers.training.rl``).
-- ``implemented``: False for ids declared for the sketched campaigns of seeds
-  001-004 whose workloads are not built yet; running them fails clearly.
+- ``demonstrations``: the demonstration source a fit consumes (``"haptic"``,
+  ``"non_haptic"``, seed 004's ``"softhand_handle"``).
+- ``scene``: the sim scene its trials run in when not the produce hand's
+  (``workers.sim.runner.SCENES``: ``five_finger``, ``portioning``, ``soft_handover``).
 """
 
 from __future__ import annotations
@@ -88,21 +87,15 @@ POLICIES.register(
 )
 
 
+# Seed 001 (RLMP): tabular Q-learning / SARSA over tactile grasp states, seeded by
+# data-glove demonstrations, and the fixed-torque baseline (workers/policies/rlmp.py).
+POLICIES.register("rlmp-qlearning-v1", "workers.policies.rlmp:rlmp_qlearning", training="rl")
+POLICIES.register("rlmp-sarsa-v1", "workers.policies.rlmp:rlmp_sarsa", training="rl")
+POLICIES.register("rlmp-fixed-torque-v1", "workers.policies.rlmp:rlmp_fixed_torque", training="rl")
+
+
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     """Instantiate the policy of ``spec`` (cached per worker process by artifact)."""
     factory = POLICIES.load(spec.policy_type)
     policy: Policy = factory(spec.policy_params, artifact)
     return policy
-
-
-# --- Declared-only ids of the sketched campaign of seed 001.
-# Registered so those campaigns validate and expand; building one raises
-# NotImplementedPolicyError (see workers/policies/declared.py) until its workload lands.
-POLICIES.register(
-    "rlmp-qlearning-v1", "workers.policies.declared:rlmp_qlearning",
-    training="per_object", demonstrations="non_haptic", implemented=False,
-)
-POLICIES.register(
-    "rlmp-sarsa-v1", "workers.policies.declared:rlmp_sarsa",
-    training="per_object", demonstrations="non_haptic", implemented=False,
-)
