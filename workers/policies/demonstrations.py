@@ -61,7 +61,7 @@ def collect_demonstrations(
         )
         operator = _RecordingTeleop({"haptic": source == "haptic"})
         try:
-            outcome, _ = run_sim_trial(spec, operator)
+            outcome, _ = run_sim_trial(spec, operator, early_stop=False)  # the steps are the data
         except PhysicsError:
             errored += 1  # an unstable episode is not a demonstration; recorded in meta
             continue

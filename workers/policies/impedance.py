@@ -118,6 +118,7 @@ class ImpedanceFactory:
 
 class ImpedancePolicy:
     """Close until the mean taxel force reaches ``threshold_n``; the wrist follows the plan."""
+    follows_plan = True  # (workers.sim.early_stop relies on it)
 
     def __init__(self, threshold_n: float) -> None:
         self.threshold_n = threshold_n

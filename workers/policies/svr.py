@@ -284,6 +284,7 @@ def load_model(artifact: bytes) -> StagedSVR:
 
 class SVRPolicy:
     """Runs a fitted SVR: state (with lags) -> commanded wrist pose and motor targets."""
+    follows_plan = True  # its wrist stays near the plan (workers.sim.early_stop relies on it)
 
     def __init__(self, model: StagedSVR, params: Mapping[str, Any]) -> None:
         self.model = model

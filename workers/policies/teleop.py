@@ -117,6 +117,7 @@ def _quat_yaw(q: np.ndarray, yaw: float) -> np.ndarray:
 
 class TeleopPolicy:
     """The scripted operator (``params``: ``{"haptic": true}``)."""
+    follows_plan = True  # its wrist stays near the plan (workers.sim.early_stop relies on it)
 
     metadata: Mapping[str, Any] = {"training": None}
 

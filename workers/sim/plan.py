@@ -358,6 +358,8 @@ class PlanFollower:
         closure: finger closure of the hold (0 open .. 1 the motors' full range).
     """
 
+    follows_plan = True  # (workers.sim.early_stop relies on it)
+
     def __init__(self, closure: float = 0.7) -> None:
         self.closure = closure
         self.plan: PrehensilePlan | None = None

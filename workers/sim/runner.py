@@ -8,7 +8,9 @@ Table II's scales and returns it with the trial's MCAP log.
 Sim settings (``spec.sim``; a condition value with the same key overrides):
 ``duration_s`` (6), ``timestep_s`` (0.002), ``control_hz`` (50), ``max_lin_speed``,
 ``max_ang_speed``, ``reward``, ``reward_epsilon_m``, ``plan`` (PlanOptions
-fields). Condition keys that name a randomization field override the spec's
+fields), ``early_stop`` (true: a decided trial stops early, see
+:mod:`workers.sim.early_stop`; its outcome is the full-length run's and its MCAP
+ends with an ``early_stop`` event saying when and why). Condition keys that name a randomization field override the spec's
 randomization; other condition keys are for the policy (it sees the spec).
 
 Envs are cached per worker process (compiling the model costs more than a
@@ -24,11 +26,8 @@ from collections.abc import Mapping
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, Literal
 
-import numpy as np
-
 from workers.errors import WorkerError
 from workers.sim.randomize import Randomization
-from workers.sim.scoring import score_trial
 from workers.trial import Outcome, TrialSpec
 
 if TYPE_CHECKING:
@@ -39,7 +38,10 @@ SIM_DEFAULTS: Mapping[str, Any] = {
     "duration_s": 6.0, "timestep_s": 0.002, "control_hz": 50.0, "max_lin_speed": 0.3,
     # A trial is scored, not rewarded: "none" spares the reward's per-step cost.
     "max_ang_speed": 2.0, "reward": "none", "reward_epsilon_m": None, "plan": None,
+    "early_stop": True,
 }
+# Settings of the runner, not of the env (not passed to ProduceGraspEnv, not in its cache key).
+RUNNER_SETTINGS = frozenset({"early_stop"})
 RANDOMIZATION_KEYS = frozenset(f.name for f in fields(Randomization))
 ENV_CACHE_SIZE = 8
 _ENVS: OrderedDict[str, ProduceGraspEnv] = OrderedDict()
@@ -72,6 +74,8 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     from workers.sim.env import ProduceGraspEnv
 
     settings = dict(settings if settings is not None else sim_settings(spec))
+    for name in RUNNER_SETTINGS:
+        settings.pop(name, None)
     key = json.dumps(
         {"object": spec.object, "overrides": dict(spec.object_overrides), "settings": settings},
         sort_keys=True, default=str,
@@ -87,78 +91,30 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     return env
 
 
-def run_sim_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
-    """Run one simulated trial; raises PhysicsError when the simulation fails."""
-    from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
+def run_sim_trial(
+    spec: TrialSpec, policy: Any, *, early_stop: bool | None = None
+) -> tuple[Outcome, bytes | None]:
+    """Run one simulated trial; raises PhysicsError when the simulation fails.
 
-    env = env_for(spec)
-    obs, _ = env.reset(seed=spec.seed, options={"randomization": trial_randomization(spec)})
-    plan = env.plan
-    policy.reset({"spec": spec, "env": env, "plan": plan, "dt": env.dt})
-    logging = spec.logging
-    hold = env.hold_action()
-    n_act = hold.shape[0]
-    phases = plan.phases
-    # The nominal phase events: the start time of the next one, inf after the last.
-    starts = [p.start_s for p in phases] + [np.inf]
-    next_phase = 0
-    events = _MonitorEvents()
-    data = env.data
-    act, step = policy.act, env.step
-    terminated = False
-    with TrialLog(
-        trial_metadata(spec), rate_hz=float(logging.get("rate_hz", DEFAULT_RATE_HZ)),
-        enabled=bool(logging.get("enabled", True)),
-    ) as log:
-        log.scene(scene_primitives(env))
-        log_step = log.step
-        for _ in range(env.max_steps):
-            t = data.time
-            while starts[next_phase] <= t + 1e-9:
-                log.event(t, phases[next_phase].name, nominal=True)
-                next_phase += 1
-            action = act(obs)
-            if action is None:
-                action = hold
-            else:
-                action = np.asarray(action, dtype=np.float64)
-                if action.shape != (n_act,):
-                    raise WorkerError(
-                        f"policy {spec.policy_type!r} returned an action of shape {action.shape}",
-                        hint=f"the sim expects ({n_act},): 6 wrist velocities + {n_act - 6} motor targets",
-                    )
-            obs, _, terminated, truncated, _ = step(action)
-            log_step(  # numpy arrays are what TrialLog.step concatenates
-                data.time, g_pos=obs["g_pos"], obj_pose=env.object_pose(), f_prs=obs["f_prs"],
-                f_mot=obs["f_mot"], command=action, contact_force=env.grip_force_n,
-            )
-            if events.pending:
-                events.emit(env, log)
-            if terminated or truncated:
-                break
-        place = env.plan.place_pos
-        outcome = score_trial(env.monitor.record, env.object, spec.success, (float(place[0]), float(place[1])))
-        outcome.extras["off_table"] = bool(terminated)
-        log.outcome(outcome.to_dict())
-    return outcome, log.data
+    Args:
+        early_stop: stop once the outcome is decided (default: the ``early_stop`` sim
+            setting). Demonstrations pass False: their recorded steps are the data.
+    """
+    from workers.sim.trial_loop import SimTrial
 
-
-class _MonitorEvents:
-    """Turns the monitor's first lift-off / slip / landing into log events, once each."""
-
-    def __init__(self) -> None:
-        # (event, MonitorRecord field) not logged yet, in the order they are checked.
-        self.pending: list[tuple[str, str]] = [
-            ("lift_off", "lifted_at"), ("slip", "slipped_at"), ("landed", "landed_at"),
-        ]
-
-    def emit(self, env: ProduceGraspEnv, log: Any) -> None:
-        rec = env.monitor.record
-        for item in tuple(self.pending):
-            t = getattr(rec, item[1])
-            if t is not None:
-                self.pending.remove(item)
-                log.event(t, item[0], height_m=round(float(env.object_pos[2]) - env.object_rest_z, 4))
+    settings = sim_settings(spec)
+    env = env_for(spec, settings)
+    if early_stop is None:
+        early_stop = bool(settings["early_stop"])
+    trial = SimTrial(spec, policy, env, trial_randomization(spec), early_stop=early_stop)
+    act, advance = policy.act, trial.advance
+    try:
+        while not trial.done:
+            advance(act(trial.observation))
+    except BaseException as e:
+        trial.abort(e)
+        raise
+    return trial.finish()
 
 
 def scene_primitives(env: ProduceGraspEnv) -> list[Primitive]:
