@@ -231,14 +231,67 @@ def run_trial(spec: TrialSpec, artifact: bytes | None = None) -> TrialResult:
     )
 
 
+# Sim trials a worker steps in lock-step at once (workers.sim.batch): one env each.
+LOCKSTEP_WIDTH = 64
+
+
 def run_trials(
     specs: Sequence[TrialSpec], artifacts: Mapping[str, bytes] | None = None
 ) -> list[TrialResult]:
-    """Run a batch of trials in order (one Ray task runs many short trials)."""
+    """Run a batch of trials (one Ray task runs many short trials); results in order.
+
+    Sim trials run in lock-step, ``LOCKSTEP_WIDTH`` at a time (``workers.sim.batch``:
+    the same outcomes and MCAP bytes as one at a time); the others one by one.
+    """
     artifacts = artifacts or {}
-    return [
-        run_trial(s, artifacts.get(s.training_key) if s.training_key else None) for s in specs
-    ]
+    out: dict[int, TrialResult] = {}
+    sim = [i for i, s in enumerate(specs) if backend_kind(s.backend) == "sim"]
+    if len(sim) < 2:
+        sim = []
+    for start in range(0, len(sim), LOCKSTEP_WIDTH):
+        chunk = sim[start : start + LOCKSTEP_WIDTH]
+        for i, result in zip(chunk, _run_sim_lockstep([specs[i] for i in chunk], artifacts), strict=True):
+            out[i] = result
+    for i, s in enumerate(specs):
+        if i not in out:
+            out[i] = run_trial(s, artifacts.get(s.training_key) if s.training_key else None)
+    return [out[i] for i in range(len(specs))]
+
+
+def _run_sim_lockstep(specs: Sequence[TrialSpec], artifacts: Mapping[str, bytes]) -> list[TrialResult]:
+    """``run_trial`` of each spec, stepped together; ``wall_s`` is the batch's share per trial."""
+    from workers.policies import build_policy
+    from workers.sim.batch import run_sim_batch
+
+    started = time.time()
+    t0 = time.perf_counter()
+    node = _node_name()
+    results: list[TrialResult | None] = [None] * len(specs)
+    built: list[tuple[int, Any]] = []
+    for i, s in enumerate(specs):
+        try:
+            built.append((i, build_policy(s, artifacts.get(s.training_key) if s.training_key else None)))
+        except Exception as e:
+            results[i] = _errored(s, e, node, started, 0.0)
+    answers = run_sim_batch([specs[i] for i, _ in built], [p for _, p in built])
+    share = (time.perf_counter() - t0) / max(len(specs), 1)
+    for (i, _), answer in zip(built, answers, strict=True):
+        s = specs[i]
+        if isinstance(answer, BaseException):
+            results[i] = _errored(s, answer, node, started, share)
+        else:
+            outcome, mcap = answer
+            results[i] = TrialResult(s.key, "done", outcome, mcap=mcap, node=node, started_at=started,
+                                     wall_s=share)
+    return [r for r in results if r is not None]
+
+
+def _errored(spec: TrialSpec, e: BaseException, node: str, started: float, wall_s: float) -> TrialResult:
+    return TrialResult(
+        spec.key, "errored", error=f"{type(e).__name__}: {e}",
+        traceback="".join(tb.format_exception(type(e), e, e.__traceback__)), node=node,
+        started_at=started, wall_s=wall_s,
+    )
 
 
 def run_training_job(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 
@@ -19,3 +19,8 @@ class NoopPolicy:
 
     def act(self, observation: Mapping[str, Any]) -> None:
         return None
+
+    @staticmethod
+    def act_batch(policies: Sequence[NoopPolicy], observations: Sequence[Mapping[str, Any]]) -> list[None]:
+        """The batched ``act`` of ``workers.sim.batch``: one call for every noop trial of a step."""
+        return [None] * len(policies)
