@@ -90,51 +90,60 @@ def run_sim_batch(
         except Exception as e:
             results[i] = e
     while running:
-        for group in _policy_groups(running):
-            _step_group(group, results)
+        batched, alone = _policy_groups(running)
+        finished = False
+        while not finished:  # the same groups until a trial ends
+            for group in batched:
+                finished |= _step_batched(group, results)
+            for i, trial in alone:
+                try:
+                    trial.advance(trial.policy.act(trial.observation))
+                except Exception as e:
+                    _fail(i, trial, e, results)
+                if trial.done:
+                    finished = True
+                    if results[i] is None:
+                        _finish(i, trial, results)
         running = [(i, t) for i, t in running if not t.done]
     return results
 
 
-def _policy_groups(running: list[tuple[int, Any]]) -> list[list[tuple[int, Any]]]:
-    """Trials whose policy class batches, one group per class; every other trial alone."""
+def _policy_groups(running: list[tuple[int, Any]]) -> tuple[list[list[tuple[int, Any]]], list[tuple[int, Any]]]:
+    """The trials whose policy class batches, one group per class; and the others."""
     groups: dict[type, list[tuple[int, Any]]] = {}
-    out: list[list[tuple[int, Any]]] = []
+    alone: list[tuple[int, Any]] = []
     for item in running:
         cls = type(item[1].policy)
         if hasattr(cls, "act_batch"):
             groups.setdefault(cls, []).append(item)
         else:
-            out.append([item])
-    return [*groups.values(), *out]
+            alone.append(item)
+    return list(groups.values()), alone
 
 
-def _step_group(group: list[tuple[int, Any]], results: list[Any]) -> None:
-    if len(group) == 1 and not hasattr(type(group[0][1].policy), "act_batch"):
-        i, trial = group[0]
-        try:
-            trial.advance(trial.policy.act(trial.observation))
-        except Exception as e:
-            _fail(i, trial, e, results)
-            return
-        if trial.done:
-            _finish(i, trial, results)
-        return
-    cls = type(group[0][1].policy)
+def _step_batched(group: list[tuple[int, Any]], results: list[Any]) -> bool:
+    """One control step of a batching class's trials; True when one of them ended."""
+    live = [(i, t) for i, t in group if not t.done]
+    if not live:
+        return False
+    cls = type(live[0][1].policy)
     try:
-        actions = cls.act_batch([t.policy for _, t in group], [t.observation for _, t in group])
+        actions = cls.act_batch([t.policy for _, t in live], [t.observation for _, t in live])
     except Exception as e:  # the batched call failed: every trial of it fails with it
-        for i, trial in group:
+        for i, trial in live:
             _fail(i, trial, e, results)
-        return
-    for (i, trial), action in zip(group, actions, strict=True):
+        return True
+    ended = False
+    for (i, trial), action in zip(live, actions, strict=True):
         try:
             trial.advance(action)
         except Exception as e:
             _fail(i, trial, e, results)
-            continue
         if trial.done:
-            _finish(i, trial, results)
+            ended = True
+            if results[i] is None:
+                _finish(i, trial, results)
+    return ended
 
 
 def _finish(i: int, trial: Any, results: list[Any]) -> None:
