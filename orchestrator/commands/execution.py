@@ -30,7 +30,7 @@ TrialKey = Annotated[str, typer.Argument(help="Trial key (or a unique prefix).",
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No live view.")]
 Report = Annotated[bool, typer.Option("--report/--no-report", help="Write the report at the end.")]
 STALE_RUNNER_S = 30.0  # no heartbeat for this long (the scheduler beats every 5 s): the runner died
-STATUS_KEYS = ("campaign", "total", "pending", "running", "done", "errored", "cancelled")
+STATUS_KEYS = ("campaign", "total", "pending", "running", "done", "errored", "cancelled", "waiting")
 
 
 def _echo(message: str) -> None:
@@ -91,9 +91,16 @@ def resume(
     ray_address: RayAddress = None,
     quiet: Quiet = False,
     report: Report = True,
+    retry_errored: Annotated[bool, typer.Option(
+        "--retry-errored", help="Run the errored trials again (after a fix), once each; "
+        "their errors stay in the trial's history.",
+    )] = False,
 ) -> None:
     """Continue a stopped, crashed or cancelled campaign: only unfinished trials run."""
     with _open_store() as store:
+        if retry_errored:
+            n = store.retry_errored(campaign)
+            _echo(f"{campaign}: {n} errored trial{'s' if n != 1 else ''} back to pending")
         c = store.counts(store.campaign(campaign).name)
         _echo(f"resuming {campaign}: {c['done']}/{c['total']} done, {c['errored']} errored")
         _run_and_finish(store, campaign, ray_address, quiet=quiet, report=report)
@@ -197,7 +204,8 @@ def status(
             rows = []
             for n in names:
                 record = store.campaign(n)
-                rows.append({**store.counts(n), "state": _shown_state(record), "note": record.note})
+                rows.append({**store.counts(n), "state": _shown_state(record), "note": record.note,
+                             "waiting": record.waiting})  # fmt: skip
     if fmt == "json":
         out = [{k: r.get(k) for k in STATUS_KEYS} for r in rows]
         typer.echo(json.dumps(out[0] if campaign else out, indent=2))
@@ -373,14 +381,23 @@ def worker_start(
     driver_opt: Annotated[
         list[str] | None, typer.Option("--driver-opt", help="Driver option KEY=VALUE (repeatable).")
     ] = None,
-    block: Annotated[bool, typer.Option("--block", help="Stay in the foreground.")] = False,
+    block: Annotated[bool, typer.Option(
+        "--block", help="Stay in the foreground; Ctrl-C stops this node only.",
+    )] = False,
+    node_ip: Annotated[str | None, typer.Option(
+        "--node-ip", help="The address this node advertises (default: Ray's pick).", show_default=False,
+    )] = None,
 ) -> None:
     """Join the cluster as a Ray worker node (with the station's resource, label and agent)."""
     from orchestrator.cluster import start_worker
 
     code = start_worker(
-        head, cpus=cpus, station=station, driver=driver, driver_options=driver_opt or (), block=block
+        head, cpus=cpus, station=station, driver=driver, driver_options=driver_opt or (), block=block,
+        node_ip=node_ip,
     )
+    if code == 130:
+        _echo("worker node stopped (the rest of the cluster goes on)")
+        return
     if code:
         raise GraspcampError(f"ray start exited with code {code}", hint="see its output above")
     if station:

@@ -47,7 +47,7 @@ def test_rows_compute_our_figure_and_whether_it_goes_the_papers_way() -> None:
     md = render_markdown(report)
     assert "## Published beside ours" in md and "1.997" in md
     # the JSON contract is unchanged
-    assert set(json.loads(render_json(report))) == {"campaign", "group_by", "cells", "comparisons", "transfer"}
+    assert set(json.loads(render_json(report))) == {"campaign", "group_by", "cells", "comparisons", "transfer", "provenance"}
 
 
 def test_a_bad_reference_file_is_located(tmp_path: Path) -> None:
