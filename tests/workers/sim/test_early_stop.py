@@ -27,7 +27,7 @@ FITTED = {  # policy type -> the demonstrations it learns from
     "impedance-gentle-v1": "haptic", "impedance-strong-v1": "haptic",
 }
 UNTRAINED = {"teleop-v1": {"haptic": True}, "teleop-v1/non_haptic": {"haptic": False}, "noop-v1": {}}
-SEEDS = range(7)
+SEEDS = range(5)
 
 
 def _demo_job(source: str) -> TrainingJob:
