@@ -240,8 +240,9 @@ def run_trials(
 ) -> list[TrialResult]:
     """Run a batch of trials (one Ray task runs many short trials); results in order.
 
-    Sim trials run in lock-step, ``LOCKSTEP_WIDTH`` at a time (``workers.sim.batch``:
-    the same outcomes and MCAP bytes as one at a time); the others one by one.
+    Sim trials whose policy offers a batched ``act`` run in lock-step, ``LOCKSTEP_WIDTH``
+    at a time (``workers.sim.batch``: the same outcomes and MCAP bytes as one at a time);
+    the others one by one.
     """
     artifacts = artifacts or {}
     out: dict[int, TrialResult] = {}
@@ -259,22 +260,34 @@ def run_trials(
 
 
 def _run_sim_lockstep(specs: Sequence[TrialSpec], artifacts: Mapping[str, bytes]) -> list[TrialResult]:
-    """``run_trial`` of each spec, stepped together; ``wall_s`` is the batch's share per trial."""
+    """``run_trial`` of each spec; the trials whose policy class offers ``act_batch`` stepped
+    together (``wall_s`` is then the batch's share per trial), the others one at a time.
+
+    Lock-step without a batched ``act`` gains nothing (the same Python per trial and step)
+    and costs ~6% of CPU in cache misses over 64 envs (BENCHMARKS.md), so it is not used.
+    """
     from workers.policies import build_policy
     from workers.sim.batch import run_sim_batch
 
     started = time.time()
-    t0 = time.perf_counter()
     node = _node_name()
     results: list[TrialResult | None] = [None] * len(specs)
     built: list[tuple[int, Any]] = []
     for i, s in enumerate(specs):
         try:
-            built.append((i, build_policy(s, artifacts.get(s.training_key) if s.training_key else None)))
+            policy = build_policy(s, artifacts.get(s.training_key) if s.training_key else None)
         except Exception as e:
             results[i] = _errored(s, e, node, started, 0.0)
+            continue
+        if hasattr(type(policy), "act_batch"):
+            built.append((i, policy))
+        else:
+            results[i] = run_trial(s, artifacts.get(s.training_key) if s.training_key else None)
+    if not built:
+        return [r for r in results if r is not None]
+    t0 = time.perf_counter()
     answers = run_sim_batch([specs[i] for i, _ in built], [p for _, p in built])
-    share = (time.perf_counter() - t0) / max(len(specs), 1)
+    share = (time.perf_counter() - t0) / len(built)
     for (i, _), answer in zip(built, answers, strict=True):
         s = specs[i]
         if isinstance(answer, BaseException):

@@ -7,6 +7,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from workers.policies import build_policy
 from workers.policies.noop import NoopPolicy
 from workers.sim.batch import run_sim_batch
 from workers.sim.plan import PlanFollower
@@ -32,16 +33,19 @@ def test_lockstep_batch_equals_one_at_a_time_bit_for_bit() -> None:
         *(_spec("noop-v1", obj, s) for obj in ("navel_orange", "lettuce") for s in (4, 5)),
     ]
     alone = [run_trial(s) for s in specs]
-    together = run_trials(specs)  # the lock-step path of a worker's batch
-    assert [r.key for r in together] == [s.key for s in specs]
-    for a, b in zip(alone, together, strict=True):
-        assert a.status == b.status == "done", (a.error, b.error)
-        assert a.outcome is not None and b.outcome is not None
-        assert a.outcome.to_dict() == b.outcome.to_dict()
-        assert a.mcap is not None and a.mcap == b.mcap
-    # two runs of the same batch: the pooled envs carry nothing from one trial to the next
-    again = run_trials(list(reversed(specs)))
-    assert [r.mcap for r in reversed(again)] == [r.mcap for r in alone]
+    # every trial in lock-step: the teleoperator one trial at a time, noop batched
+    together = run_sim_batch(specs, [build_policy(s, None) for s in specs])
+    for a, (outcome, mcap) in zip(alone, together, strict=True):
+        assert a.status == "done" and a.outcome is not None, a.error
+        assert a.outcome.to_dict() == outcome.to_dict()
+        assert a.mcap is not None and a.mcap == mcap
+    # a second batch, in another order: the pooled envs carry nothing from trial to trial
+    again = run_sim_batch(specs[::-1], [build_policy(s, None) for s in specs[::-1]])
+    assert [mcap for _, mcap in again[::-1]] == [r.mcap for r in alone]
+    # a worker's batch (run_trials): noop in lock-step, the rest one at a time, in order
+    results = run_trials(specs)
+    assert [r.key for r in results] == [s.key for s in specs]
+    assert [r.mcap for r in results] == [r.mcap for r in alone]
 
 
 class _BadShape:
