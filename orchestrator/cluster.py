@@ -38,7 +38,7 @@ def worker_start_command(
     Raises:
         GraspcampError: a malformed head address, station name or node address.
     """
-    if not _HEAD.match(head):
+    if not _HEAD.fullmatch(head):
         raise GraspcampError(
             f"--head {head!r} is not HOST:PORT", hint="e.g. --head 10.0.0.5:6379 (the head's GCS port)"
         )
@@ -48,7 +48,7 @@ def worker_start_command(
     if cpus is not None:
         cmd += ["--num-cpus", str(cpus)]
     if station is not None:
-        if not _STATION_NAME.match(station):
+        if not _STATION_NAME.fullmatch(station):
             raise GraspcampError(
                 f"--station {station!r} is not a valid station name",
                 hint="use letters, digits, '-', '_' or '.', starting and ending with a letter or digit",
@@ -281,6 +281,9 @@ def connect_ray(address: str | None = None, *, num_cpus: int | None = None) -> N
             # "local": a Ray of our own, even when a `ray start` cluster runs on this machine
             # (plain ray.init() would silently join it).
             ray.init(address="local", num_cpus=num_cpus, **kwargs)
+            from orchestrator.ray_reaper import watch
+
+            watch()  # its agents would outlive a kill -9 (or a SIGTERM) of this process
     except ConnectionError as e:
         raise GraspcampError(
             f"cannot reach the Ray cluster at {address}: {e}",
@@ -306,3 +309,19 @@ def remote_functions() -> tuple[Any, Any]:
 
 
 _REMOTES: tuple[Any, Any] | None = None
+
+
+def rl_remote() -> Any:
+    """The Ray remote function running one ``rl`` training job (``tasks.train_rl``)."""
+    import ray
+
+    remote_functions()  # registers tasks by value
+    global _RL_REMOTE
+    if _RL_REMOTE is None:
+        from orchestrator import tasks
+
+        _RL_REMOTE = ray.remote(tasks.train_rl)
+    return _RL_REMOTE
+
+
+_RL_REMOTE: Any = None

@@ -7,9 +7,14 @@ Public API:
   on), ``.cells`` (``list[Cell]``), ``.blocks`` (block -> trial count),
   ``.total``, ``.spec_hash`` and ``.summary()`` (the ``expand --format json``
   document).
+- ``iter_trials(spec)``: the same trials one at a time (constant memory), and
+  ``count(spec) -> Counts``: trials, cells, blocks and training jobs by
+  arithmetic, building no trial (``graspcamp validate``).
 - ``Plan(spec)``: how a spec resolves (training kind of each policy, training
   objects, (trained_on, object) pairs of a block, condition combinations); used
-  by the expansion and by the spec's cross-reference checks.
+  by the expansion and by the spec's cross-reference checks. Condition
+  combinations are generated lazily and counted arithmetically
+  (``orchestrator.conditions``), so no check ever materialises them.
 
 Order. Blocks as listed; in a block, policies as listed, then (trained_on,
 object) pairs (test objects as listed; for ``transfer``, each training object
@@ -47,8 +52,13 @@ trained_on) -- or one pooled fit over all training objects -- with params
 ``{"policy_params", "train"}`` and ``depends_on`` the demonstration keys sorted
 by object. A policy trained without demonstrations (RL) gets fit jobs only,
 whose ``train`` also carries the ``objects``, their ``object_overrides`` and
-``sim``. Job keys also hash ``workers.policies.training.TRAINING_CODE_VERSION``
-and the engine versions (``workers.provenance.engine_versions``),
+``sim``. A policy registered with ``training="rl"`` gets one ``rl`` job, pooled
+over its ``train.objects`` (in spec order), with params ``{"policy_params",
+"objects", "object_overrides", "hyper" (the spec's train.params), "randomization",
+"sim", "seed", "resources"}`` and seed ``train.seed``; its resources are not
+hashed (they change where it runs, not what it learns). Job keys also hash
+``workers.policies.training.TRAINING_CODE_VERSION`` and the engine versions
+(``workers.provenance.engine_versions``),
 so changed training code never reuses old artifacts. ``TrialSpec.training_key``
 is the trial's fit key.
 """
@@ -56,22 +66,24 @@ is the trial's fit key.
 from __future__ import annotations
 
 import hashlib
-import itertools
-from collections.abc import Mapping
+from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from orchestrator.conditions import combinations, count_combinations
 from workers.policies import POLICIES
 from workers.policies.training import TRAINING_CODE_VERSION
 from workers.provenance import engine_versions
 from workers.trial import TrainingJob, TrialSpec, condition_label
 
 if TYPE_CHECKING:
-    from orchestrator.spec import Block, CampaignSpec, Conditions
+    from orchestrator.spec import Block, CampaignSpec
 
 KEY_HEX = 32
+# What a cell's trials need besides the cell: policy params, overrides, randomization, sim.
+_CellContext = tuple[Mapping[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]
 
 
 def _digest(data: Any) -> bytes:
@@ -90,15 +102,6 @@ def _seeds(entropy: int, digest: bytes, n: int) -> list[int]:
     )
     seeds: list[int] = (state >> np.uint64(1)).tolist()
     return seeds
-
-
-def value_key(value: Any) -> tuple[str, Any]:
-    """Equality of condition values as the user means it: 1 == 1.0, but True != 1."""
-    if isinstance(value, bool):
-        return ("b", value)
-    if isinstance(value, int | float):
-        return ("n", float(value))
-    return ("s", value)
 
 
 @dataclass(frozen=True, slots=True)
@@ -186,35 +189,17 @@ class Plan:
         return [(mapping.get(o, o), o) for o in objects]
 
     @staticmethod
-    def conditions(block: Block) -> list[dict[str, Any]]:
-        """Condition combinations of ``block`` (``[{}]`` without conditions)."""
+    def conditions(block: Block) -> Iterator[dict[str, Any]]:
+        """Condition combinations of ``block``, lazily (``{}`` alone without conditions)."""
         return combinations(block.conditions)
 
+    def block_trials(self, block: Block, policy: str) -> int:
+        """Trials of ``policy`` in ``block``, counted without building a combination."""
+        return len(self.pairs(block, policy)) * count_combinations(block.conditions) * block.trials
+
     def cell_count(self) -> int:
-        return sum(
-            len(self.pairs(b, p)) * len(self.conditions(b)) * b.trials
-            for b in self.spec.blocks
-            for p in b.policies
-        )
-
-
-def combinations(cond: Conditions | None) -> list[dict[str, Any]]:
-    """Condition combinations, axes in sorted order (``[{}]`` without conditions)."""
-    if cond is None:
-        return [{}]
-    axes = sorted(cond.cartesian)
-    zipped = sorted(cond.zip)
-    zip_rows = list(zip(*(cond.zip[a] for a in zipped), strict=True)) if zipped else [()]
-    excluded = [{a: value_key(v) for a, v in ex.items()} for ex in cond.exclude]
-    out = []
-    values: tuple[Any, ...]
-    for values in itertools.product(*(cond.cartesian[a] for a in axes), zip_rows):
-        combo = dict(zip(axes, values[:-1], strict=True))
-        combo.update(zip(zipped, cast(tuple[Any, ...], values[-1]), strict=True))
-        if any(all(value_key(combo.get(a)) == v for a, v in ex.items()) for ex in excluded):
-            continue
-        out.append(dict(sorted(combo.items())))
-    return out
+        """Trials of the whole campaign (a product per block, nothing materialised)."""
+        return sum(self.block_trials(b, p) for b in self.spec.blocks for p in b.policies)
 
 
 @dataclass(slots=True)
@@ -227,6 +212,10 @@ class Expansion:
     jobs: list[TrainingJob]
     cells: list[Cell]
     blocks: dict[str, int] = field(default_factory=dict)
+    variants: dict[str, list[str]] = field(default_factory=dict)
+    """Policy -> its variant names (``orchestrator.sweeps``; itself when not swept)."""
+    job_policies: dict[str, list[str]] = field(default_factory=dict)
+    """Training job key -> the policy variants whose trials need its artifact."""
 
     @property
     def total(self) -> int:
@@ -241,30 +230,91 @@ class Expansion:
             "blocks": dict(self.blocks),
             "training_jobs": len(self.jobs),
             "cells": [c.to_dict() for c in self.cells],
+            "variants": {p: list(v) for p, v in self.variants.items()},
+            "jobs": job_summaries(self.jobs, self.job_policies),
         }
         if with_trials:
-            out["trials"] = [
-                {
-                    "key": t.key,
-                    "block": t.block,
-                    "policy": t.policy,
-                    "trained_on": t.trained_on,
-                    "object": t.object,
-                    "condition": t.condition_label,
-                    "index": t.index,
-                    "seed": t.seed,
-                    "training_key": t.training_key,
-                }
-                for t in self.trials
-            ]
+            out["trials"] = [trial_summary(t) for t in self.trials]
         return out
 
 
 def expand(spec: CampaignSpec) -> Expansion:
     """Every trial and training job of ``spec``, in campaign order (see module docstring)."""
     from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve, variant_names
 
-    return _Expander(spec, spec_hash(spec)).run()
+    expansion = _Expander(resolve(spec), spec_hash(spec)).run()
+    expansion.variants = variant_names(spec)
+    return expansion
+
+
+def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
+    """The trials of ``expand(spec)``, same order and keys, one at a time (constant memory)."""
+    from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve
+
+    expander = _Expander(resolve(spec), spec_hash(spec))
+    for cell, context in expander.cells():
+        yield from expander._trials(cell, *context)
+
+
+def iter_cells(spec: CampaignSpec) -> Iterator[Cell]:
+    """The cells of ``expand(spec)``, same order, one at a time, building no trial."""
+    from orchestrator.spec import spec_hash
+
+    for cell, _ in _Expander(spec, spec_hash(spec)).cells():
+        yield cell
+
+
+def trial_summary(t: TrialSpec) -> dict[str, Any]:
+    """One entry of ``trials`` in ``graspcamp expand --format json --trials``."""
+    return {
+        "key": t.key,
+        "block": t.block,
+        "policy": t.policy,
+        "trained_on": t.trained_on,
+        "object": t.object,
+        "condition": t.condition_label,
+        "index": t.index,
+        "seed": t.seed,
+        "training_key": t.training_key,
+    }
+
+
+@dataclass(frozen=True, slots=True)
+class Counts:
+    """The sizes of ``expand(spec)`` without building a trial or a cell (``graspcamp validate``)."""
+
+    campaign: str
+    spec_hash: str
+    total: int
+    cells: int
+    blocks: dict[str, int]
+    jobs: tuple[TrainingJob, ...]
+    """The training jobs, built (they are few), in the order ``expand`` lists them."""
+    variants: dict[str, list[str]] = field(default_factory=dict)
+    """As ``Expansion.variants``."""
+    job_policies: dict[str, list[str]] = field(default_factory=dict)
+    """As ``Expansion.job_policies``."""
+
+
+def job_summaries(jobs: Iterable[TrainingJob], job_policies: Mapping[str, list[str]]) -> list[dict[str, Any]]:
+    """The ``jobs`` entries of ``graspcamp expand --format json``."""
+    return [
+        {"key": j.key, "kind": j.kind, "policy_type": j.policy_type, "object": j.object,
+         "seed": j.seed, "policies": list(job_policies.get(j.key, []))}
+        for j in jobs
+    ]  # fmt: skip
+
+
+def count(spec: CampaignSpec) -> Counts:
+    """Trials, cells, per-block trials and training jobs of ``spec``, by arithmetic."""
+    from orchestrator.spec import spec_hash
+    from orchestrator.sweeps import resolve, variant_names
+
+    counts = _Expander(resolve(spec), spec_hash(spec)).count()
+    counts.variants.update(variant_names(spec))
+    return counts
 
 
 class _Expander:
@@ -275,7 +325,12 @@ class _Expander:
         self.jobs: dict[str, TrainingJob] = {}
         self.fit_keys: dict[tuple[str, str | None], str] = {}
         self.engine = engine_versions()
-        self.policy_content = {name: p.model_dump(mode="json") for name, p in spec.policies.items()}
+        self._resolved: dict[str, dict[tuple[Any, ...], tuple[dict[str, Any], dict[str, Any]]]] = {}
+        # A job's resources change where it runs, not what it learns: they key nothing.
+        self.policy_content = {
+            name: p.model_dump(mode="json", exclude={"sweep": True, "train": {"resources"}})
+            for name, p in spec.policies.items()
+        }
         self.success = spec.success.to_trial()
         self.sim = spec.sim.to_trial()
         self.logging = spec.logging.model_dump(mode="json")
@@ -287,23 +342,37 @@ class _Expander:
         }
 
     def run(self) -> Expansion:
-        spec = self.spec
         trials: list[TrialSpec] = []
         cells: list[Cell] = []
-        blocks: dict[str, int] = {}
+        blocks = dict.fromkeys((b.name for b in self.spec.blocks), 0)
+        for cell, context in self.cells():
+            cells.append(cell)
+            trials.extend(self._trials(cell, *context))
+            blocks[cell.block] += cell.trials
+        return Expansion(
+            self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks,
+            job_policies=self.job_users(),
+        )
+
+    def job_users(self) -> dict[str, list[str]]:
+        """Training job key -> the policies whose trials need its artifact, in spec order."""
+        users: dict[str, list[str]] = {}
+        for (policy, _), key in self.fit_keys.items():
+            if key is not None and policy not in users.setdefault(key, []):
+                users[key].append(policy)
+        return users
+
+    def cells(self) -> Iterator[tuple[Cell, _CellContext]]:
+        """Every cell in campaign order with (params, overrides, randomization, sim), lazily."""
+        spec = self.spec
         for block in spec.blocks:
             backend = block.backend or spec.backend
-            start = len(trials)
-            conditions = [
-                (c, self._randomization(block, c), self._sim(c))
-                for c in self.plan.conditions(block)
-            ]
             for policy in block.policies:
                 entry = spec.policies[policy]
                 for trained_on, obj in self.plan.pairs(block, policy):
                     training_key = self._fit(policy, trained_on)
                     overrides = spec.objects[obj].overrides()
-                    for condition, randomization, sim in conditions:
+                    for condition, randomization, sim in self._conditions(block):
                         cell = Cell(
                             block.name,
                             policy,
@@ -315,10 +384,47 @@ class _Expander:
                             backend,
                             training_key,
                         )
-                        cells.append(cell)
-                        self._trials(cell, entry.params, overrides, randomization, sim, trials)
-            blocks[block.name] = len(trials) - start
-        return Expansion(spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks)
+                        yield cell, (entry.params, overrides, randomization, sim)
+
+    def count(self) -> Counts:
+        """What ``run`` would build, counted: only the training jobs are made."""
+        blocks = dict.fromkeys((b.name for b in self.spec.blocks), 0)
+        cells = 0
+        for block in self.spec.blocks:
+            n = count_combinations(block.conditions)
+            for policy in block.policies:
+                pairs = self.plan.pairs(block, policy)
+                for trained_on, _ in pairs:
+                    self._fit(policy, trained_on)
+                cells += len(pairs) * n
+                blocks[block.name] += len(pairs) * n * block.trials
+        total = sum(blocks.values())
+        return Counts(
+            self.spec.name, self.hash, total, cells, blocks, tuple(self.jobs.values()),
+            job_policies=self.job_users(),
+        )
+
+    def _conditions(
+        self, block: Block
+    ) -> Iterator[tuple[dict[str, Any], dict[str, Any], dict[str, Any]]]:
+        """(condition, randomization, sim) of each combination, lazily.
+
+        Combinations are re-enumerated per (policy, pair) rather than kept, so memory
+        stays flat; the settings they resolve to are memoised on the axes that set them
+        (usually none), so a million combinations validate a handful of models.
+        """
+        from orchestrator.spec import Randomization, Sim
+
+        memo = self._resolved.setdefault(block.name, {})
+        for c in self.plan.conditions(block):
+            key = tuple(
+                (k, type(v).__name__, v)
+                for k, v in c.items()
+                if k in Randomization.model_fields or k in Sim.model_fields
+            )
+            if key not in memo:
+                memo[key] = (self._randomization(block, c), self._sim(c))
+            yield (c, *memo[key])
 
     def _randomization(self, block: Block, condition: Mapping[str, Any]) -> dict[str, Any]:
         from orchestrator.spec import Randomization
@@ -344,8 +450,7 @@ class _Expander:
         overrides: dict[str, Any],
         randomization: dict[str, Any],
         sim: dict[str, Any],
-        out: list[TrialSpec],
-    ) -> None:
+    ) -> Iterator[TrialSpec]:
         # Only a station's operator sees (or is blinded to) the policy; sim keys ignore it.
         operator = (
             {"blinded": self.spec.operator.blinded}
@@ -386,7 +491,7 @@ class _Expander:
         for index, seed in enumerate(_seeds(self.spec.seed, scene, cell.trials)):
             h = base.copy()
             h.update(b"/%d/%d" % (index, seed))
-            out.append(
+            yield (
                 TrialSpec(
                     key=h.hexdigest()[:KEY_HEX],
                     campaign=campaign,
@@ -477,6 +582,9 @@ class _Expander:
         memo = (policy, trained_on)
         if memo in self.fit_keys:
             return self.fit_keys[memo]
+        if kind == "rl":
+            self.fit_keys[memo] = self._rl(policy)
+            return self.fit_keys[memo]
         entry = self.spec.policies[policy]
         train = self._train_section(policy)
         objects = (
@@ -506,4 +614,28 @@ class _Expander:
             train["seed"],
         )
         self.fit_keys[memo] = key
+        return key
+
+    def _rl(self, policy: str) -> str:
+        """The one ``rl`` job of a policy trained by reinforcement learning (pooled objects)."""
+        entry = self.spec.policies[policy]
+        train = self._train_section(policy)
+        resources = entry.train.resources if entry.train is not None else None
+        objects = list(self.plan.training_objects(policy))  # spec order: the env's object list
+        params = {
+            "policy_params": dict(entry.params),
+            "objects": objects,
+            "object_overrides": {o: self.spec.objects[o].overrides() for o in objects},
+            "hyper": train["params"],
+            "randomization": train["randomization"],
+            "sim": self.sim,
+            "seed": train["seed"],
+        }
+        content = {"kind": "rl", "policy_type": entry.type, "params": params, "code": TRAINING_CODE_VERSION}
+        key = _digest(content).hex()[:KEY_HEX]
+        if key not in self.jobs:
+            # The job's seed is the spec's train.seed itself: sweeps name it ("seed=1") and
+            # RL libraries seed NumPy's legacy generator, which takes 32 bits at most.
+            job_params = {**params, "resources": resources.model_dump(mode="json") if resources else {}}
+            self.jobs[key] = TrainingJob(key, "rl", None, entry.type, job_params, (), int(train["seed"]))
         return key

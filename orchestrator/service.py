@@ -19,7 +19,8 @@ Routes (every one but ``/health`` needs ``Authorization: Bearer <token>``):
                                                     data in it; its own JSON routes need a token
 
 Users see, cancel and resume their own campaigns; admins every one. Another
-user's campaign answers 404, as a missing one does. Hostile input is refused
+user's campaign answers 404, as a missing one does (a submission under its name
+too: 404, where one's own name answers 409). Hostile input is refused
 before anything is written: bodies over ``max_body_bytes`` (413), YAML that
 ``orchestrator.yaml_source`` refuses (alias bombs, deep nesting: 422 with the
 located message), names and keys that are not plain identifiers (400), and
@@ -120,20 +121,17 @@ class Service:
 
         spec = load_text(text, source)
         name = rename(spec, as_name).name if as_name is not None else spec.name
-        existing = self.store.find_campaign(name)
-        if existing is not None:
-            hint = (
-                f"it is {existing.state}; resume it, or submit under another name with --as"
-                if user.may_see(existing.owner)
-                else "the name is taken; submit under another name with --as"
-            )
-            raise HTTPException(409, f"campaign {name!r} already exists ({hint})")
-        total = Plan(spec).cell_count()  # counted before expanding: a huge spec costs nothing
+        total = Plan(spec).cell_count()  # arithmetic, before expanding: a huge spec costs nothing
         if total > MAX_TRIALS:
             raise HTTPException(
                 422, f"{source}: expands to {total} trials; the service takes at most {MAX_TRIALS}"
             )
+        # The name is checked inside the write transaction (BEGIN IMMEDIATE), so of racing
+        # submissions of one name exactly one creates it and the others see it taken.
         with self.store.transaction() as conn:
+            existing = self.store.find_campaign(name)
+            if existing is not None:
+                raise self._taken(name, existing, user)
             prepare_campaign(
                 self.store, text=text, source=source, as_name=as_name, owner=user.name, priority=priority
             )
@@ -142,6 +140,21 @@ class Service:
         self.queue.wake()
         return self.summary(self.store.campaign(name))
 
+    @staticmethod
+    def _taken(name: str, existing: CampaignRecord, user: User) -> HTTPException:
+        """409 for the user's own campaign; 404 for another's, as every route answers for it."""
+        if user.may_see(existing.owner):
+            return HTTPException(
+                409,
+                f"campaign {name!r} already exists (it is {existing.state}; resume it, "
+                "or submit under another name with --as NAME, ?as=NAME over HTTP)",
+            )
+        return HTTPException(
+            404,
+            f"no campaign {name!r} of yours, and the name is not free: "
+            "submit under another name with --as NAME (?as=NAME over HTTP)",
+        )
+
     # ---------------------------------------------------------------- progress
     def summary(self, record: CampaignRecord, order: list[str] | None = None) -> dict[str, Any]:
         """Counts plus who, how urgent, and where it stands (``status --format json`` keys first).
@@ -149,7 +162,10 @@ class Service:
         Args:
             order: the queue's start order, when the caller has it already.
         """
+        from orchestrator.job_curves import training_progress
+
         out = self.store.counts(record.name)
+        out["training"] = training_progress(self.store, record.name)
         out.update(
             state=record.state, owner=record.owner, priority=record.priority, note=record.note, waiting=record.waiting,
             spec_hash=record.spec_hash, created_at=record.created_at, started_at=record.started_at,

@@ -16,20 +16,22 @@ from __future__ import annotations
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any
 
-from pydantic import ValidationError
-
-from orchestrator.expand import Plan, combinations, value_key
+from orchestrator.conditions import combinations, membership, value_key
+from orchestrator.expand import Plan
+from orchestrator.rl_spec import check as rl_training_issues
 from orchestrator.spec_errors import SpecError, SpecIssue, did_you_mean, issue
+from orchestrator.sweeps import check as sweep_issues
+from orchestrator.sweeps import resolve as resolve_sweeps
 from workers.errors import UnknownIdError, WorkerError
 from workers.policies import POLICIES
 from workers.sim import catalog
 from workers.trial import BACKENDS
 
 if TYPE_CHECKING:
-    from orchestrator.spec import Block, CampaignSpec, Conditions
+    from orchestrator.spec import Block, CampaignSpec
 
 MAX_TRIALS = 5_000_000
-TRAINING_KINDS = (None, "per_object", "pooled")
+TRAINING_KINDS = (None, "per_object", "pooled", "rl")
 
 
 def check(spec: CampaignSpec) -> None:
@@ -38,6 +40,8 @@ def check(spec: CampaignSpec) -> None:
     issues += _objects(spec)
     issues += _backend(spec.backend, ("backend",))
     issues += _policies(spec)
+    issues += sweep_issues(spec)
+    issues += rl_training_issues(spec)
     issues += _blocks(spec)
     issues += _analysis(spec)
     issues += _sim(spec)
@@ -218,7 +222,9 @@ def _blocks(spec: CampaignSpec) -> list[SpecIssue]:
         out += _backend(block.backend, (*base, "backend"))
         out += _trained_on(spec, block, base)
         if block.conditions is not None:
-            out += _conditions(block.conditions, (*base, "conditions"))
+            from orchestrator.condition_checks import check_conditions
+
+            out += check_conditions(block.conditions, (*base, "conditions"))
     return out
 
 
@@ -276,85 +282,6 @@ def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -
     return out
 
 
-def _conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[SpecIssue]:
-    from orchestrator.spec import Randomization, Sim
-
-    out: list[SpecIssue] = []
-    if not cond.cartesian and not cond.zip:
-        return [
-            issue(
-                base,
-                "conditions need at least one axis",
-                "add 'cartesian: {axis: [values]}' or 'zip: {...}'",
-            )
-        ]
-    axes: dict[str, tuple[Any, ...]] = {}
-    for group in ("cartesian", "zip"):
-        for axis, values in getattr(cond, group).items():
-            if axis in axes:
-                out.append(
-                    issue(
-                        (*base, group, axis),
-                        f"axis {axis!r} is in cartesian and zip",
-                        "an axis belongs to one group",
-                        at_key=True,
-                    )
-                )
-            axes[axis] = values
-            out += _duplicates((*base, group, axis), values)
-            for section, model in (("randomization", Randomization), ("sim", Sim)):
-                if axis in model.model_fields:
-                    out += _setting_values(section, axis, values, (*base, group, axis))
-    lengths = {a: len(v) for a, v in cond.zip.items()}
-    if len(set(lengths.values())) > 1:
-        first = min(lengths)
-        for axis, n in lengths.items():
-            if n != lengths[first]:
-                out.append(
-                    issue(
-                        (*base, "zip", axis),
-                        f"has {n} values but {first!r} has {lengths[first]}",
-                        "zip axes walk together: equal lengths",
-                    )
-                )
-    for k, ex in enumerate(cond.exclude):
-        for axis, value in ex.items():
-            path = (*base, "exclude", k, axis)
-            if axis not in axes:
-                out.append(_unknown(path, "axis", axis, axes, at_key=True))
-            elif value_key(value) not in {value_key(v) for v in axes[axis]}:
-                out.append(
-                    issue(
-                        path,
-                        f"{value!r} is not a value of axis {axis!r}",
-                        did_you_mean(str(value), [str(v) for v in axes[axis]]),
-                    )
-                )
-    if not out and not combinations(cond):
-        out.append(
-            issue((*base, "exclude"), "excludes every combination", "remove an exclude entry")
-        )
-    return out
-
-
-def _setting_values(
-    section: str, axis: str, values: Sequence[Any], path: tuple[str | int, ...]
-) -> list[SpecIssue]:
-    """Values of an axis that sets ``randomization.<axis>`` or ``sim.<axis>`` per trial."""
-    from orchestrator.spec import Randomization, Sim
-    from orchestrator.spec_validation import describe_error
-
-    model = Randomization if section == "randomization" else Sim
-    out = []
-    for j, value in enumerate(values):
-        try:
-            model.model_validate({axis: value})
-        except ValidationError as e:
-            message, hint = describe_error(e.errors(include_url=False)[0], (axis,))
-            out.append(issue((*path, j), f"as {section}.{axis}: {message}", hint))
-    return out
-
-
 def _analysis(spec: CampaignSpec) -> list[SpecIssue]:
     out: list[SpecIssue] = []
     blocks = {b.name: b for b in spec.blocks}
@@ -406,11 +333,13 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
     plan = Plan(spec)
     out: list[SpecIssue] = []
     for name in spec.policies:
-        if plan.training_kind(name) == "pooled" and not plan.training_objects(name):
+        kind = plan.training_kind(name)
+        if kind in ("pooled", "rl") and not plan.training_objects(name):
             out.append(
                 issue(
                     ("policies", name),
-                    "a pooled policy needs training objects",
+                    f"a {'pooled' if kind == 'pooled' else 'reinforcement-learning'} policy "
+                    "needs training objects",
                     f"set policies.{name}.train.objects",
                 )
             )
@@ -454,13 +383,16 @@ def _plan(spec: CampaignSpec) -> list[SpecIssue]:
                         )
                     )
     out += _comparison_overlap(spec, plan)
-    total = plan.cell_count()
+    swept = any(p.sweep for p in spec.policies.values())
+    # arithmetic: nothing is built to count it
+    total = Plan(resolve_sweeps(spec)).cell_count() if swept else plan.cell_count()
     if not out and total > MAX_TRIALS:
         out.append(
             issue(
                 ("blocks",), f"expands to {total} trials (limit {MAX_TRIALS})", "split the campaign"
             )
         )
+        return out
     return out
 
 
@@ -476,18 +408,16 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
     out = []
     for k, comp in enumerate(spec.analysis.comparisons):
         chosen = [b for b in spec.blocks if comp.blocks is None or b.name in comp.blocks]
-        sides = {}
+        sides: dict[str, list[tuple[Block, set[str]]]] = {}
         missing = False
         for side in ("a", "b"):
             policy = getattr(comp, side)
-            cells = {
-                (o, tuple(sorted(c.items())) if comp.pair_by == "cell" else ())
-                for b in chosen
-                if policy in b.policies
-                for _, o in plan.pairs(b, policy)
-                for c in plan.conditions(b)
-            }
-            if not cells:
+            # Where each side is tested: (block, its test objects); conditions stay unbuilt.
+            tested = [
+                (b, {o for _, o in plan.pairs(b, policy)}) for b in chosen if policy in b.policies
+            ]
+            tested = [(b, objects) for b, objects in tested if objects]
+            if not tested:
                 where = "the chosen blocks" if comp.blocks else "any block"
                 out.append(
                     issue(
@@ -496,8 +426,8 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
                     )
                 )
                 missing = True
-            sides[side] = cells
-        if not missing and not sides["a"] & sides["b"]:
+            sides[side] = tested
+        if not missing and not _share_a_cell(sides["a"], sides["b"], comp.pair_by == "cell"):
             out.append(
                 issue(
                     ("analysis", "comparisons", k, "pair_by"),
@@ -506,6 +436,26 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
                 )
             )
     return out
+
+
+def _share_a_cell(
+    a: list[tuple[Block, set[str]]], b: list[tuple[Block, set[str]]], by_condition: bool
+) -> bool:
+    """Whether some test object (and, by cell, some condition) is tested on both sides.
+
+    Conditions are compared by streaming one block's combinations against the
+    other block's axes, so memory stays flat whatever the counts.
+    """
+    for block_a, objects_a in a:
+        for block_b, objects_b in b:
+            if not objects_a & objects_b:
+                continue
+            if not by_condition or block_a is block_b or block_a.conditions == block_b.conditions:
+                return True
+            member = membership(block_b.conditions)
+            if any(member(c) for c in combinations(block_a.conditions)):
+                return True
+    return False
 
 
 __all__ = ["MAX_TRIALS", "check"]

@@ -85,10 +85,14 @@ class StationGate:
         self._unhealthy[station] = reason
         self._checked.pop(station, None)
 
-    def publish(self, store: Store, campaign: str, waiting: Sequence[tuple[str, str]]) -> None:
+    def publish(
+        self, store: Store, campaign: str, waiting: Sequence[tuple[str, str]], others: Sequence[str] = ()
+    ) -> None:
         """Show why station trials wait, ``(station, reason)`` each, in the campaign's
-        note and its ``waiting`` list (written only on change)."""
-        note = "; ".join(f"station {station}: {reason}" for station, reason in waiting) or None
+        note and its ``waiting`` list, after them ``others`` (e.g. training jobs that wait
+        for resources) in the note; written only on change."""
+        parts = [f"station {station}: {reason}" for station, reason in waiting] + list(others)
+        note = "; ".join(parts) or None
         if note != self._note:
             self._note = note
             store.set_note(

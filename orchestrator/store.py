@@ -15,7 +15,7 @@ Tables:
         (pending|running|done|errored|cancelled), attempts, node, started_at,
         finished_at, wall_s, the outcome columns, extras_json, mcap_path, error,
         traceback, source ("run" or "import:<digest>").
-    jobs / campaign_jobs: training jobs (demonstrations, fits) and who needs them.
+    jobs / campaign_jobs: training jobs (demonstrations, fits, rl) and who needs them.
     events: an append-only log per campaign (retries, node loss, station holds...).
     imports: digests of imported record sets (an import is never applied twice).
 
@@ -178,7 +178,7 @@ class Store:
         *,
         spec_hash: str,
         spec_yaml: str,
-        trials: Sequence[TrialSpec],
+        trials: Iterable[TrialSpec],
         jobs: Sequence[TrainingJob] = (),
         spec_path: str | None = None,
         owner: str = "",

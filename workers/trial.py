@@ -148,7 +148,7 @@ class TrainingJob:
     """A node of the campaign graph that produces an artifact (demonstrations, a fit).
 
     Attributes:
-        kind: ``demonstrations`` or ``fit``.
+        kind: ``demonstrations``, ``fit`` or ``rl`` (reinforcement learning).
         object: the object demonstrated on / trained on (None when pooled).
         policy_type: for ``fit``, the registered policy id.
         params: job parameters (demonstration count and source, policy params...).
@@ -268,6 +268,7 @@ def _run_sim_lockstep(specs: Sequence[TrialSpec], artifacts: Mapping[str, bytes]
     """
     from workers.policies import build_policy
     from workers.sim.batch import run_sim_batch
+    from workers.sim.runner import policy_scene
 
     started = time.time()
     node = _node_name()
@@ -279,7 +280,7 @@ def _run_sim_lockstep(specs: Sequence[TrialSpec], artifacts: Mapping[str, bytes]
         except Exception as e:
             results[i] = _errored(s, e, node, started, 0.0)
             continue
-        if hasattr(type(policy), "act_batch"):
+        if hasattr(type(policy), "act_batch") and policy_scene(s) is None:
             built.append((i, policy))
         else:
             results[i] = run_trial(s, artifacts.get(s.training_key) if s.training_key else None)
@@ -307,11 +308,14 @@ def _errored(spec: TrialSpec, e: BaseException, node: str, started: float, wall_
     )
 
 
-def run_training_job(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:
-    """Run one training job; ``inputs`` maps each ``depends_on`` key to its artifact."""
+def run_training_job(job: TrainingJob, inputs: Mapping[str, bytes], session: Any = None) -> bytes:
+    """Run one training job; ``inputs`` maps each ``depends_on`` key to its artifact.
+
+    ``session``: an ``rl`` job's :class:`~workers.training.rl.TrainingSession`.
+    """
     from workers.policies.training import run_job
 
-    result: bytes = run_job(job, inputs)
+    result: bytes = run_job(job, inputs, session)
     return result
 
 

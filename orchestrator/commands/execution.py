@@ -30,7 +30,9 @@ TrialKey = Annotated[str, typer.Argument(help="Trial key (or a unique prefix).",
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No live view.")]
 Report = Annotated[bool, typer.Option("--report/--no-report", help="Write the report at the end.")]
 STALE_RUNNER_S = 30.0  # no heartbeat for this long (the scheduler beats every 5 s): the runner died
-STATUS_KEYS = ("campaign", "total", "pending", "running", "done", "errored", "cancelled", "waiting")
+# The keys of `status --format json`, local or remote (the server's summary has them all).
+STATUS_KEYS = ("campaign", "state", "total", "pending", "running", "done", "errored", "cancelled", "note",
+               "waiting", "training")
 
 
 def _echo(message: str) -> None:
@@ -65,10 +67,12 @@ def run(
     Ctrl-C once finishes the trials in flight and stops; twice stops now.
     Either way `graspcamp resume NAME` continues exactly where it stopped.
     """
-    from orchestrator.prepare import SpecChangedError, prepare_campaign
+    from orchestrator.prepare import SpecChangedError, prepare_campaign, rename
     from orchestrator.spec import load
 
-    load(spec)  # a bad spec is refused before the store (or anything else) is created
+    loaded = load(spec)  # a bad spec (or --as) is refused before the store is created
+    if as_name is not None:
+        rename(loaded, as_name)
     with _open_store() as store:
         try:
             prepared = prepare_campaign(store, spec, as_name=as_name)
@@ -199,21 +203,26 @@ def status(
         got = remote.status(url, campaign)
         rows = got if isinstance(got, list) else [got]
     else:
+        from orchestrator.job_curves import training_progress
+
         with _open_store() as store:
             names = [store.campaign(campaign).name] if campaign else [c.name for c in store.campaigns()]
             rows = []
             for n in names:
                 record = store.campaign(n)
-                rows.append({**store.counts(n), "state": _shown_state(record), "note": record.note,
-                             "waiting": record.waiting})  # fmt: skip
+                rows.append({
+                    **store.counts(n), "state": record.state, "note": record.note,
+                    "waiting": record.waiting, "shown": _shown_state(record),
+                    "training": training_progress(store, n),
+                })  # fmt: skip
     if fmt == "json":
         out = [{k: r.get(k) for k in STATUS_KEYS} for r in rows]
         typer.echo(json.dumps(out[0] if campaign else out, indent=2))
         return
     _print_table(
         ["campaign", "state", "done", "total", "running", "pending", "errored", "cancelled", "note"],
-        [[r.get(k) for k in ("campaign", "state", "done", "total", "running", "pending",
-                             "errored", "cancelled", "note")] for r in rows],
+        [[r.get(k) for k in ("campaign", "shown" if "shown" in r else "state", "done", "total", "running",
+                             "pending", "errored", "cancelled", "note")] for r in rows],
     )  # fmt: skip
 
 
@@ -296,13 +305,14 @@ def _check_format(fmt: str, allowed: tuple[str, ...]) -> None:
 
 def _print_table(columns: list[str], rows: list[list[Any]]) -> None:
     from rich.console import Console
+    from rich.markup import escape
     from rich.table import Table
 
     table = Table(box=None, padding=(0, 2))
     for col in columns:
         table.add_column(col)
     for row in rows:
-        table.add_row(*("" if v is None else str(v) for v in row))
+        table.add_row(*("" if v is None else escape(str(v)) for v in row))  # names like p[seed=1]
     console = Console()
     if not console.is_terminal:  # piped output: never squeeze columns to 80
         console = Console(width=max(console.width, 160))

@@ -281,7 +281,9 @@ def test_sketch_campaigns_expand_with_their_papers_counts() -> None:
     assert counts["seed004_touch_primitives"]["handover"] == 22 * 29 * 3 == 1914
     assert counts["seed001_rlmp"] == {"rl": 6 * 4 * 20}
     assert counts["seed002_drl_hand"]["generalization"] == 2 * 7 * 125
-    assert counts["seed003_spaghetti"] == {"evaluation": 2 * 2 * 100}
+    # Table 3: three policies (two SAC models and the random floor) x 2 trial sets x 100;
+    # Table 4: the augmented model and the floor on udon, champon, soba, 50 grasps each.
+    assert counts["seed003_spaghetti"] == {"evaluation": 3 * 2 * 100, "generalization": 2 * 3 * 50}
 
 
 def test_quickstart_is_small_with_a_two_by_two_transfer() -> None:
@@ -465,8 +467,8 @@ def test_sketch_trials_run_to_a_clear_not_implemented_error() -> None:
     from workers.policies import POLICIES
     from workers.trial import run_trial
 
-    trial = expand(load(CAMPAIGNS / "seed002_drl_hand.yaml")).trials[0]
+    trial = expand(load(CAMPAIGNS / "seed003_spaghetti.yaml")).trials[0]
     assert POLICIES.metadata(trial.policy_type)["implemented"] is False
     result = run_trial(replace(trial, backend="null"))
     assert result.status == "errored"
-    assert "NotImplementedPolicyError" in str(result.error) and "seed 002" in str(result.error)
+    assert "NotImplementedPolicyError" in str(result.error) and "seed 003" in str(result.error)

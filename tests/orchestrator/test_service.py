@@ -189,10 +189,12 @@ def test_two_users_campaigns_queue_together_fairly_and_by_priority(server: Serve
 
 
 def test_resubmitting_a_name_is_a_conflict(server: Server, alices: str) -> None:
-    for who in ("alice", "bob"):
+    # Alice's own name is a conflict; to Bob her campaign does not exist (404, as on GET).
+    for who, code in (("alice", 409), ("bob", 404)):
         r = server.submit(who, null_spec(alices))
-        assert r.status_code == 409
+        assert r.status_code == code
         assert "--as" in r.json()["detail"]
+    assert not any(state in r.json()["detail"] for state in ("queued", "running", "done"))
     r = server.submit("bob", null_spec(alices), **{"as": "bobs-copy"})
     assert r.status_code == 201 and r.json()["campaign"] == "bobs-copy"
     server.wait_state("bob", "bobs-copy", "done")
@@ -325,6 +327,7 @@ def test_the_remote_cli_submits_and_reports_errors_as_one_line(
     server.wait_state("alice", "alice-cli", "done")
     code, out, _ = graspcamp("status", "alice-cli", "--format", "json")
     assert code == 0 and json.loads(out)["done"] == json.loads(out)["total"] == 40
+    assert json.loads(out)["state"] == "done"
     code, _, err = graspcamp("submit", str(bad))
     assert code == 2 and err.count("\n") == 1
     assert "broken.yaml:" in err and "noop-v2" in err and "Traceback" not in err

@@ -9,8 +9,13 @@ Metadata declared per id (read by the orchestrator's expansion, without importin
 the implementation):
 
 - ``training``: None (nothing to fit), ``"per_object"`` (one fit per trained-on
-  object) or ``"pooled"`` (one fit over every training object's demonstrations).
+  object), ``"pooled"`` (one fit over every training object's demonstrations) or
+  ``"rl"`` (trained by reinforcement learning: the factory has ``train_rl(session)``).
+- ``scene``: the sim scene its trials run in (default: the produce hand's).
 - ``demonstrations``: ``"haptic"`` or ``"non_haptic"``, the set the fit consumes.
+- ``training="rl"``: one reinforcement-learning job per policy (pooled over its
+  ``train.objects``); the factory has ``train_rl(session) -> bytes`` (see
+  ``workers.training.rl``).
 - ``implemented``: False for ids declared for the sketched campaigns of seeds
   001-004 whose workloads are not built yet; running them fails clearly.
 """
@@ -55,6 +60,33 @@ POLICIES.register(
     "impedance-strong-v1", "workers.policies.impedance:strong", training="pooled", demonstrations="haptic"
 )
 
+# Seed 004: touch-triggered grasp primitives of a soft hand, learned from demonstrations with
+# the SoftHand handle (a person grasping a tennis ball from 13 directions), and the
+# no-primitive baseline that closes the hand where it was touched.
+POLICIES.register(
+    "touch-primitives-v1", "workers.policies.touch_primitives:touch_primitives",
+    training="pooled", demonstrations="softhand_handle", scene="soft_handover",
+)
+POLICIES.register(
+    "touch-close-v1", "workers.policies.touch_primitives:touch_close", training=None,
+    scene="soft_handover",
+)
+# Seed 002: trained from scratch by RL on the five-finger hand; their trials run in
+# that scene (``scene`` tells the sim backend which one, see workers/sim/runner.py).
+POLICIES.register("trpo-hand-v1", "workers.policies.hand_rl:trpo_hand", training="rl", scene="five_finger")
+POLICIES.register("ppo-hand-v1", "workers.policies.hand_rl:ppo_hand", training="rl", scene="five_finger")
+
+
+# Trained by reinforcement learning (workers.training): PPO on the grasping env.
+POLICIES.register("ppo-grasp-v1", "workers.policies.ppo_grasp:PPOGrasp", training="rl")
+# Seed 003's portioning: SAC over a depth view and a scale, and its random floor.
+POLICIES.register(
+    "sac-portion-v1", "workers.policies.sac_portion:sac_portion", training="rl", scene="portioning"
+)
+POLICIES.register(
+    "random-portion-v1", "workers.policies.sac_portion:random_portion", training=None, scene="portioning"
+)
+
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     """Instantiate the policy of ``spec`` (cached per worker process by artifact)."""
@@ -63,7 +95,7 @@ def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     return policy
 
 
-# --- Declared-only ids of the sketched campaigns of seeds 001-004 (engineer A, spec owner).
+# --- Declared-only ids of the sketched campaign of seed 001.
 # Registered so those campaigns validate and expand; building one raises
 # NotImplementedPolicyError (see workers/policies/declared.py) until its workload lands.
 POLICIES.register(
@@ -73,14 +105,4 @@ POLICIES.register(
 POLICIES.register(
     "rlmp-sarsa-v1", "workers.policies.declared:rlmp_sarsa",
     training="per_object", demonstrations="non_haptic", implemented=False,
-)
-POLICIES.register(
-    "trpo-hand-v1", "workers.policies.declared:trpo_hand", training="pooled", implemented=False
-)
-POLICIES.register(
-    "sac-portion-v1", "workers.policies.declared:sac_portion", training="pooled", implemented=False
-)
-POLICIES.register(
-    "touch-primitives-v1", "workers.policies.declared:touch_primitives",
-    training="pooled", demonstrations="haptic", implemented=False,
 )

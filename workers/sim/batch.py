@@ -29,7 +29,8 @@ import json
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from workers.sim.runner import RUNNER_SETTINGS, sim_settings, trial_randomization
+from workers.errors import WorkerError
+from workers.sim.runner import RUNNER_SETTINGS, policy_scene, sim_settings, trial_randomization
 
 if TYPE_CHECKING:
     from workers.sim.env import ProduceGraspEnv
@@ -71,7 +72,8 @@ def _pooled_envs(keys: Sequence[tuple[str, TrialSpec, dict[str, Any]]]) -> list[
 def run_sim_batch(
     specs: Sequence[TrialSpec], policies: Sequence[Any], *, early_stop: bool | None = None
 ) -> list[Any]:
-    """Run ``specs`` (with their built ``policies``) in lock-step.
+    """Run ``specs`` (with their built ``policies``) in lock-step, in the produce scene
+    (a policy type registered with another ``scene`` is refused: run it with ``run_sim_trial``).
 
     Returns:
         per trial, ``(outcome, mcap)`` or the exception that ended it (a trial's
@@ -79,6 +81,10 @@ def run_sim_batch(
     """
     from workers.sim.trial_loop import SimTrial
 
+    others = sorted({s.policy_type for s in specs if policy_scene(s) is not None})
+    if others:
+        raise WorkerError(f"lock-step batches run the produce scene; {others} have their own scene",
+                          hint="run those trials one at a time (workers.sim.runner.run_sim_trial)")
     results: list[Any] = [None] * len(specs)
     settings = [sim_settings(s) for s in specs]
     envs = _pooled_envs([(_env_key(s, st), s, st) for s, st in zip(specs, settings, strict=True)])

@@ -27,6 +27,7 @@ from dataclasses import fields
 from typing import TYPE_CHECKING, Any, Literal
 
 from workers.errors import WorkerError
+from workers.registry import Registry
 from workers.sim.randomize import Randomization
 from workers.trial import Outcome, TrialSpec
 
@@ -91,10 +92,30 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     return env
 
 
+# Scenes other than the produce hand's, by the ``scene`` a policy type registers
+# (``POLICIES.register(..., scene=NAME)``); labs add theirs by entry point.
+SCENES = Registry("sim scene", "graspcamp.sim_scenes")
+SCENES.register("five_finger", "workers.sim.five_finger.runner:run_hand_trial")
+SCENES.register("soft_handover", "workers.sim.soft_hand.runner:run_handover_trial")
+SCENES.register("portioning", "workers.sim.portioning.trial:run_portioning_trial")
+
+
+def policy_scene(spec: TrialSpec) -> str | None:
+    """The other scene ``spec``'s policy type registered, or None for the produce hand's."""
+    from workers.policies import POLICIES
+
+    scene = POLICIES.metadata(spec.policy_type).get("scene") if spec.policy_type in POLICIES else None
+    return None if scene is None else str(scene)
+
+
 def run_sim_trial(
     spec: TrialSpec, policy: Any, *, early_stop: bool | None = None
 ) -> tuple[Outcome, bytes | None]:
     """Run one simulated trial; raises PhysicsError when the simulation fails.
+
+    A policy type registered with another ``scene`` (seed 002's ``five_finger``, seed
+    003's ``portioning``, seed 004's ``soft_handover``) runs there instead of the
+    produce-grasping env (and without early stop).
 
     Args:
         early_stop: stop once the outcome is decided (default: the ``early_stop`` sim
@@ -102,6 +123,11 @@ def run_sim_trial(
     """
     from workers.sim.trial_loop import SimTrial
 
+    scene = policy_scene(spec)
+    if scene is not None:
+        run_scene = SCENES.load(scene)
+        result: tuple[Outcome, bytes | None] = run_scene(spec, policy)
+        return result
     settings = sim_settings(spec)
     env = env_for(spec, settings)
     if early_stop is None:
