@@ -44,9 +44,10 @@ class SuccessInfo(gym.Wrapper[Any, Any, Any, Any]):
 
 def env_settings(job: RLJob) -> dict[str, Any]:
     """The ``ProduceGraspEnv`` keyword arguments of the job's sim settings."""
-    from workers.sim.runner import SIM_DEFAULTS
+    from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS
 
-    settings = {k: v for k, v in job.sim.items() if k in SIM_DEFAULTS}
+    # early_stop is the trial runner's (an episode ends by the env's own rules here)
+    settings = {k: v for k, v in job.sim.items() if k in SIM_DEFAULTS and k not in RUNNER_SETTINGS}
     unknown = sorted(set(job.sim) - set(SIM_DEFAULTS))
     if unknown:
         raise WorkerError(f"rl job {job.key}: unknown sim setting(s) {unknown}", hint="known: " + ", ".join(SIM_DEFAULTS))
