@@ -95,3 +95,21 @@ def test_early_stop_gives_the_full_length_outcome_for_every_policy_family(
     print("stopped early per policy:", stopped)
     # The comparison is not vacuous: trials of the learned families stopped early.
     assert sum(stopped.values()) >= 3, stopped
+
+
+def test_an_svr_trial_that_stops_early_scores_as_its_full_run(
+    fitted: tuple[ArtifactStore, dict[str, str]],
+) -> None:
+    """SVR-v1 fitted on the orange and tried on the aubergine (a transfer trial) never lifts
+    it; seed 1 is decided early (``not_lifted``), with the full-length outcome."""
+    import dataclasses
+
+    store, keys = fitted
+    key = keys["svr-v1"]
+    full, early = (
+        run_trial(dataclasses.replace(_spec("svr-v1", 1, stop, key), object="aubergine"), store.get(key))
+        for stop in (False, True)
+    )
+    assert full.outcome is not None and early.outcome is not None and early.mcap is not None
+    assert [e["data"]["reason"] for e in _stop_events(early.mcap)] == ["not_lifted"]
+    assert early.outcome.to_dict() == full.outcome.to_dict()
