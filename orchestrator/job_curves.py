@@ -24,10 +24,26 @@ if TYPE_CHECKING:
 RATE_POINTS = 5
 """Steps/s is measured over the last few points (one per checkpoint slice)."""
 
+TABLE = """CREATE TABLE IF NOT EXISTS job_curves (
+    key TEXT NOT NULL, step INTEGER NOT NULL, at REAL NOT NULL, metrics_json TEXT NOT NULL,
+    PRIMARY KEY (key, step)
+)"""
+_READY: set[str] = set()  # store files whose table this process made sure of
+
+
+def _ensure(store: Store) -> None:
+    """The table is this module's own (an extension table of the store, made on first use)."""
+    path = str(store.path)
+    if path not in _READY:
+        with store.transaction() as conn:
+            conn.execute(TABLE)
+        _READY.add(path)
+
 
 def add_point(store: Store, key: str, step: int, metrics: Mapping[str, float], at: float | None = None) -> None:
     """Append (or replace) the curve point of job ``key`` at ``step``."""
     values = {k: float(v) for k, v in metrics.items()}
+    _ensure(store)
     with store.transaction() as conn:
         conn.execute(
             "INSERT OR REPLACE INTO job_curves (key, step, at, metrics_json) VALUES (?, ?, ?, ?)",
@@ -37,6 +53,7 @@ def add_point(store: Store, key: str, step: int, metrics: Mapping[str, float], a
 
 def curve(store: Store, key: str) -> list[dict[str, Any]]:
     """The job's points in step order: ``{"step", "at", **metrics}``."""
+    _ensure(store)
     rows = store._conn().execute(
         "SELECT step, at, metrics_json FROM job_curves WHERE key = ? ORDER BY step", (key,)
     )
@@ -48,14 +65,20 @@ def curves(store: Store, keys: Sequence[str]) -> dict[str, list[dict[str, Any]]]
     return {k: curve(store, k) for k in keys}
 
 
-def training_progress(store: Store, campaign: str) -> list[dict[str, Any]]:
-    """One dict per rl job of the campaign (see the module docstring)."""
+def job_policies(store: Store, campaign: str) -> dict[str, list[str]]:
+    """Training job key -> the campaign's policy (variant) names whose trials use its artifact."""
     names: dict[str, list[str]] = {}
     for key, policy in store._conn().execute(
         "SELECT DISTINCT training_key, policy FROM trials WHERE campaign = ? AND training_key IS NOT NULL",
         (campaign,),
     ):  # fmt: skip
         names.setdefault(key, []).append(policy)
+    return {k: sorted(v) for k, v in names.items()}
+
+
+def training_progress(store: Store, campaign: str) -> list[dict[str, Any]]:
+    """One dict per rl job of the campaign (see the module docstring)."""
+    names = job_policies(store, campaign)
     out = []
     for row in store.jobs(campaign):
         if row["kind"] != "rl":
@@ -96,4 +119,4 @@ def _rate(points: Sequence[Mapping[str, Any]]) -> float | None:
     return ds / dt
 
 
-__all__ = ["add_point", "curve", "curves", "training_progress"]
+__all__ = ["add_point", "curve", "curves", "job_policies", "training_progress"]

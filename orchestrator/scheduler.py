@@ -213,7 +213,7 @@ class _CampaignRun:
         self.gate = StationGate(self.ray)
         self.specs: dict[str, PendingTrial] = {}
         self.training = TrainingGraph(ray, store, name, self.artifacts, retries=self.retries)
-        self.rl = RLJobs(ray, store, self.artifacts)
+        self.rl = RLJobs(ray, store, self.artifacts, name)
         self.cluster: dict[str, float] = {}
         self._stops_sent = False
         self.results: list[TrialResult] = []
@@ -419,6 +419,8 @@ class _CampaignRun:
         self.dispatched.extend(s.key for s in batch)
 
     def _submit_ready_jobs(self) -> None:
+        if self.stop is not None and self.stop.is_set():
+            return  # stopping: nothing new starts (a stopped rl job would be resubmitted at once)
         self._lose(self.training.unreachable())
         for job, deps in self.training.startable():
             if job.kind == "rl":
