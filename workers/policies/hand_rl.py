@@ -7,10 +7,10 @@ deviations measured on random episodes (``train.params.norm_episodes``, the
 paper's 1000), and ``train.params.batch_size`` environment steps per TRPO update
 (the paper's 40k-120k). ``ppo-hand-v1`` is the same network trained with PPO.
 
-The normalisation is part of the network (:class:`NormalizedObservation`, a
-features extractor holding the mean and deviation as buffers), so the model zip
-that :func:`workers.training.sb3.learn` returns is the whole artifact; trials load
-it and act with the Gaussian's mean (deterministic).
+The normalisation wraps the training envs (:class:`NormalizeObservation`); the
+artifact is a zip of the model :func:`workers.training.sb3.learn` returns and the
+statistics (``obs_norm.npz``), so trials normalise what they see the same way and
+act with the Gaussian's mean (deterministic).
 
 Training keys (``train.params``, beside the trainer's ``total_timesteps``,
 ``n_envs``, ``checkpoint_every``, ``stop``): ``batch_size``, ``norm_episodes``,
@@ -20,7 +20,9 @@ keyword of the algorithm (``gamma``, ``gae_lambda``, ``target_kl``, ``learning_r
 
 from __future__ import annotations
 
+import io
 import math
+import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -65,39 +67,56 @@ def observation_stats(env: Any, episodes: int, seed: int) -> tuple[np.ndarray, n
     return mean.astype(np.float32), std.astype(np.float32)
 
 
-def NormalizedObservation(observation_space: Any, mean: list[float], std: list[float]) -> Any:
-    """An SB3 features extractor computing ``(obs - mean) / std`` (built lazily: torch)."""
-    return _extractor_class()(observation_space, mean, std)
+class NormalizeObservation:
+    """A gymnasium wrapper computing ``clip((obs - mean) / std, -10, 10)`` (float32)."""
+
+    def __new__(cls, env: Any, mean: np.ndarray, std: np.ndarray) -> Any:
+        import gymnasium as gym
+
+        class _Normalize(gym.ObservationWrapper):
+            def observation(self, observation: Any) -> Any:
+                return normalize(observation, mean, std)
+
+        return _Normalize(env)
 
 
-_EXTRACTOR: type | None = None
+def normalize(obs: Any, mean: np.ndarray, std: np.ndarray) -> np.ndarray:
+    return np.clip((np.asarray(obs, dtype=np.float32) - mean) / std, -10.0, 10.0).astype(np.float32)
 
 
-def _extractor_class() -> type:
-    global _EXTRACTOR
-    if _EXTRACTOR is None:
-        import torch
-        from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+ARTIFACT_MODEL, ARTIFACT_NORM = "model.zip", "obs_norm.npz"
 
-        class _Normalize(BaseFeaturesExtractor):
-            def __init__(self, observation_space: Any, mean: list[float], std: list[float]) -> None:
-                super().__init__(observation_space, features_dim=int(observation_space.shape[0]))
-                self.register_buffer("mean", torch.as_tensor(mean, dtype=torch.float32))
-                self.register_buffer("std", torch.as_tensor(std, dtype=torch.float32))
 
-            def forward(self, obs: Any) -> Any:
-                return torch.clamp((obs - self.mean) / self.std, -10.0, 10.0)
+def pack_artifact(model: bytes, mean: np.ndarray, std: np.ndarray) -> bytes:
+    """The policy artifact: the trained model's zip and the normalisation statistics."""
+    norm = io.BytesIO()
+    np.savez(norm, mean=mean.astype(np.float32), std=std.astype(np.float32))
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        z.writestr(ARTIFACT_MODEL, model)
+        z.writestr(ARTIFACT_NORM, norm.getvalue())
+    return buf.getvalue()
 
-        _EXTRACTOR = _Normalize
-    return _EXTRACTOR
+
+def unpack_artifact(artifact: bytes) -> tuple[bytes, np.ndarray, np.ndarray]:
+    """(model zip, mean, std) of :func:`pack_artifact`'s bytes."""
+    try:
+        with zipfile.ZipFile(io.BytesIO(artifact)) as z:
+            model, norm = z.read(ARTIFACT_MODEL), z.read(ARTIFACT_NORM)
+    except (zipfile.BadZipFile, KeyError) as e:
+        raise WorkerError("not a hand-policy artifact (model.zip + obs_norm.npz)",
+                          hint="train it with trpo-hand-v1 or ppo-hand-v1") from e
+    stats = np.load(io.BytesIO(norm), allow_pickle=False)
+    return model, stats["mean"], stats["std"]
 
 
 class HandRLPolicy:
     """A trained hand policy acting in trials: the Gaussian's mean, deterministic."""
 
-    def __init__(self, model: Any, touch: bool) -> None:
+    def __init__(self, model: Any, mean: np.ndarray, std: np.ndarray) -> None:
         self.model = model
-        self.touch = touch
+        self.obs_mean = mean
+        self.obs_std = std
 
     def reset(self, context: Mapping[str, Any]) -> None:
         size = context.get("observation_size")
@@ -109,7 +128,8 @@ class HandRLPolicy:
             )
 
     def act(self, observation: Any) -> np.ndarray:
-        action, _ = self.model.predict(np.asarray(observation, dtype=np.float32), deterministic=True)
+        obs = normalize(observation, self.obs_mean, self.obs_std)
+        action, _ = self.model.predict(obs, deterministic=True)
         return np.asarray(action, dtype=np.float64)
 
 
@@ -126,10 +146,11 @@ class HandRLFactory:
         if artifact is None:
             raise WorkerError(f"policy type {self.id!r} needs its trained model",
                               hint="give the policy entry a 'train:' section; the campaign trains it first")
-        return HandRLPolicy(load_policy(_algo_class(self.algo), artifact), bool(params.get("touch", False)))
+        model, mean, std = unpack_artifact(artifact)
+        return HandRLPolicy(load_policy(_algo_class(self.algo), model), mean, std)
 
     def train_rl(self, session: TrainingSession) -> bytes:
-        """Train from scratch (or from ``session.resume``) and return the model zip."""
+        """Train from scratch (or from ``session.resume``) and return the artifact."""
         from workers.sim.five_finger.env import HandGraspEnv
         from workers.sim.five_finger.runner import env_kwargs
         from workers.training.sb3 import algorithm_kwargs, learn
@@ -139,7 +160,7 @@ class HandRLFactory:
         kwargs = env_kwargs(job.sim, params)
         randomization = dict(job.randomization)
 
-        def make_env(rank: int) -> HandGraspEnv:
+        def raw_env() -> HandGraspEnv:
             return HandGraspEnv(job.objects, randomization=randomization, **kwargs)
 
         n_envs = int(hyper.get("n_envs", 1))
@@ -158,15 +179,20 @@ class HandRLFactory:
             "net_arch": {"pi": hidden, "vf": hidden},
             "log_std_init": math.log(float(params.get("init_std", 3.0))),
         }
-        if session.resume is None and int(hyper.get("norm_episodes", 1000)) > 0:
-            probe = make_env(0)
+        # Recomputed on a resume too: the same seed gives the same statistics exactly.
+        probe = raw_env()
+        n_obs = int(np.prod(probe.observation_space.shape or (0,)))
+        mean, std = np.zeros(n_obs, np.float32), np.ones(n_obs, np.float32)
+        if int(hyper.get("norm_episodes", 1000)) > 0:
             mean, std = observation_stats(probe, int(hyper.get("norm_episodes", 1000)), job.seed)
-            probe.close()
-            policy_kwargs |= {"features_extractor_class": NormalizedObservation,
-                              "features_extractor_kwargs": {"mean": mean.tolist(), "std": std.tolist()},
-                              "share_features_extractor": True}
+        probe.close()
+
+        def make_env(rank: int) -> Any:
+            return NormalizeObservation(raw_env(), mean, std)
+
         algo_kwargs["policy_kwargs"] = policy_kwargs
-        return learn(session_view, _algo_class(self.algo), make_env, algo_kwargs=algo_kwargs)
+        model = learn(session_view, _algo_class(self.algo), make_env, algo_kwargs=algo_kwargs)
+        return pack_artifact(model, mean, std)
 
 
 class _HyperOverride:

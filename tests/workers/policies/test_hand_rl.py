@@ -58,10 +58,9 @@ def test_training_logs_one_point_per_update_and_normalises_observations(trained:
     model = policy.model
     assert model.policy.action_net.in_features == 32  # hidden (32, 32)
     assert float(model.policy.log_std.detach().exp().mean()) == pytest.approx(3.0, rel=0.2)  # init_std 3, 2 updates
-    mean = model.policy.features_extractor.mean.numpy()
-    assert mean.shape == (72,) and np.abs(mean).sum() > 0  # stats of random episodes, not zeros
-    # The zip is SB3's own: loadable without our env.
-    assert "policy.pth" in zipfile.ZipFile(io.BytesIO(artifact)).namelist()
+    assert policy.obs_mean.shape == (72,) and np.abs(policy.obs_mean).sum() > 0  # random-episode stats
+    assert np.all(policy.obs_std > 0)
+    assert sorted(zipfile.ZipFile(io.BytesIO(artifact)).namelist()) == ["model.zip", "obs_norm.npz"]
 
 
 def test_trained_policy_acts_deterministically(trained: tuple[LocalSession, bytes]) -> None:
