@@ -95,9 +95,11 @@ class _Episodes:
     """The training envs (one per object, built once) and the episode loop."""
 
     def __init__(self, job: Any) -> None:
-        from workers.sim.runner import SIM_DEFAULTS
+        from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS
 
-        self.settings = {**SIM_DEFAULTS, **dict(job.sim)}
+        # The env's own settings; the trial runner's (early_stop) are not the env's.
+        merged = {**SIM_DEFAULTS, **dict(job.sim)}
+        self.settings = {k: v for k, v in merged.items() if k not in RUNNER_SETTINGS}
         self.randomization = dict(job.randomization)
         self.overrides = dict(getattr(job, "object_overrides", {}) or {})
         self._envs: dict[str, Any] = {}
