@@ -16,11 +16,9 @@ import httpx
 import pytest
 
 from orchestrator import remote
-from orchestrator.auth import create_token
 from orchestrator.errors import GraspcampError
-from orchestrator.service import create_app
 from orchestrator.store import Store
-from tests.orchestrator.service_server import live_server, null_spec, wait_for
+from tests.orchestrator.service_server import null_spec, wait_for
 
 pytestmark = pytest.mark.slow
 
@@ -59,21 +57,10 @@ class Server:
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory: pytest.TempPathFactory, ray_local: None) -> Iterator[Server]:
-    home = tmp_path_factory.mktemp("service")
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setenv("GRASPCAMP_HOME", str(home))
-        store_path = home / "graspcamp.sqlite"
-        with Store(store_path) as store:
-            tokens = {
-                "alice": create_token(store, "alice"),
-                "bob": create_token(store, "bob"),
-                "root": create_token(store, "root", admin=True),
-            }
-        gate = threading.Event()
-        gate.set()
-        app = create_app(store_path, max_running=lambda: 1 if gate.is_set() else 0, queue_poll_s=0.2)
-        with live_server(app) as url:
-            yield Server(url, home, tokens, gate)
+    from tests.orchestrator.web_harness import lab
+
+    with lab(tmp_path_factory.mktemp("service")) as running:  # the same service the web tests use
+        yield Server(running.url, running.home, running.tokens, running.gate)
 
 
 @pytest.fixture(scope="module")
