@@ -289,6 +289,14 @@ def connect_ray(address: str | None = None, *, num_cpus: int | None = None) -> N
             f"cannot reach the Ray cluster at {address}: {e}",
             hint="check the head's address (ray status on the head shows it)",
         ) from e
+    except Exception as e:  # Ray raises a bare Exception when its node is slow to start
+        if address or "timed out" not in str(e).lower():
+            raise
+        raise GraspcampError(
+            f"the local Ray did not start: {e}",
+            hint="the machine may be overloaded: retry when it is quieter; nothing was lost "
+            "(`graspcamp resume NAME` continues a campaign that had started)",
+        ) from e
 
 
 def remote_functions() -> tuple[Any, Any]:

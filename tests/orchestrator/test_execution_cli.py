@@ -142,3 +142,21 @@ def test_run_of_a_bad_spec_writes_nothing(
     assert cli("run", str(bad)) == 2
     assert f"{bad}:" in capsys.readouterr().err
     assert not graspcamp_home.exists()  # no store, no campaign directory
+
+
+def test_a_local_ray_that_times_out_starting_is_one_clear_line(
+    graspcamp_home: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ray's own start-up timeout (a bare Exception, seen on an overloaded machine) cannot be
+    provoked on demand, so ray.init raises it here; the rest is the real CLI."""
+    import ray
+
+    def slow_start(*args: object, **kwargs: object) -> None:
+        raise Exception("The current node timed out during startup. This could happen because ...")
+
+    monkeypatch.setattr(ray, "is_initialized", lambda: False)
+    monkeypatch.setattr(ray, "init", slow_start)
+    spec = write_spec(tmp_path / "t.yaml", name="slowray", trials=1)
+    assert cli("run", str(spec), "-q", "--no-report") == 2
+    err = capsys.readouterr().err
+    assert "the local Ray did not start" in err and "Traceback" not in err
