@@ -20,14 +20,14 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from workers.training.rl import Checkpoint, RLJob, check_finite
+from workers.training.rl import Checkpoint, RLJob, SessionBase, check_finite
 
 if TYPE_CHECKING:
     from orchestrator.artifacts import ArtifactStore
     from orchestrator.store import Store
 
 
-class DurableSession:
+class DurableSession(SessionBase):
     """An in-process session backed by the artifact store (and the store, for the curve)."""
 
     def __init__(
@@ -37,20 +37,11 @@ class DurableSession:
         store: Store | None = None,
         stop: Callable[[], bool] | None = None,
     ) -> None:
-        self._job = job
+        last = artifacts.latest_checkpoint(job.key)
+        super().__init__(job, Checkpoint(*last) if last is not None else None)
         self._artifacts = artifacts
         self._store = store
         self._stop = stop
-        last = artifacts.latest_checkpoint(job.key)
-        self._resume = Checkpoint(*last) if last is not None else None
-
-    @property
-    def job(self) -> RLJob:
-        return self._job
-
-    @property
-    def resume(self) -> Checkpoint | None:
-        return self._resume
 
     def checkpoint(self, step: int, blob: bytes) -> None:
         self._artifacts.put_checkpoint(self._job.key, step, blob)

@@ -16,33 +16,24 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
-from workers.training.rl import Checkpoint, RLJob, check_finite
+from workers.training.rl import Checkpoint, RLJob, SessionBase, check_finite
 
 STOP_POLL_S = 1.0  # stop_requested() asks the sink at most this often
 
 
-class RemoteSession:
+class RemoteSession(SessionBase):
     """A :class:`~workers.training.rl.TrainingSession` talking to a sink actor."""
 
     def __init__(self, job: RLJob, sink: Any) -> None:
         import ray
 
-        self._ray = ray
-        self._job = job
-        self._sink = sink
         last = ray.get(sink.resume.remote(job.key))
-        self._resume = Checkpoint(*last) if last is not None else None
+        super().__init__(job, Checkpoint(*last) if last is not None else None)
+        self._ray = ray
+        self._sink = sink
         self._pending: list[Any] = []
         self._stop = False
         self._polled = 0.0
-
-    @property
-    def job(self) -> RLJob:
-        return self._job
-
-    @property
-    def resume(self) -> Checkpoint | None:
-        return self._resume
 
     def checkpoint(self, step: int, blob: bytes) -> None:
         self._ray.get(self._sink.checkpoint.remote(self._job.key, int(step), blob))

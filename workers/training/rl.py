@@ -99,16 +99,12 @@ def check_finite(job: RLJob, step: int, metrics: Mapping[str, float]) -> None:
             )
 
 
-class LocalSession:
-    """An in-process session: checkpoints and curve kept in memory (tests, notebooks)."""
+class SessionBase:
+    """The ``job`` and ``resume`` every session holds; runners add where things go."""
 
-    def __init__(self, job: RLJob, resume: Checkpoint | None = None) -> None:
+    def __init__(self, job: RLJob, resume: Checkpoint | None) -> None:
         self._job = job
         self._resume = resume
-        self.checkpoints: list[Checkpoint] = []
-        self.curve: list[tuple[int, dict[str, float]]] = []
-        self.stop_after_checkpoints: int | None = None
-        """Tests: ask the trainer to stop once this many checkpoints were written."""
 
     @property
     def job(self) -> RLJob:
@@ -117,6 +113,17 @@ class LocalSession:
     @property
     def resume(self) -> Checkpoint | None:
         return self._resume
+
+
+class LocalSession(SessionBase):
+    """An in-process session: checkpoints and curve kept in memory (tests, notebooks)."""
+
+    def __init__(self, job: RLJob, resume: Checkpoint | None = None) -> None:
+        super().__init__(job, resume)
+        self.checkpoints: list[Checkpoint] = []
+        self.curve: list[tuple[int, dict[str, float]]] = []
+        self.stop_after_checkpoints: int | None = None
+        """Tests: ask the trainer to stop once this many checkpoints were written."""
 
     def checkpoint(self, step: int, blob: bytes) -> None:
         self.checkpoints.append(Checkpoint(step, blob))
@@ -133,4 +140,4 @@ class LocalSession:
         return self.checkpoints[-1] if self.checkpoints else None
 
 
-__all__ = ["Checkpoint", "LocalSession", "RLJob", "TrainingDiverged", "TrainingSession", "check_finite"]
+__all__ = ["Checkpoint", "LocalSession", "RLJob", "SessionBase", "TrainingDiverged", "TrainingSession", "check_finite"]
