@@ -29,7 +29,7 @@ def graspcamp_command() -> list[str]:
     script = Path(sys.executable).with_name("graspcamp")
     if script.is_file():
         return [str(script)]
-    return [sys.executable, "-c", "import sys; from orchestrator.cli import main; "
+    return [sys.executable, "-c", "import sys; from orchestrator.cli.main import main; "
             "sys.exit(main())"]
 
 

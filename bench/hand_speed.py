@@ -176,8 +176,8 @@ def campaign_cost(path: str, train_cpu_s_per_step: float, env_steps_per_s: float
     Every rl job is one single-threaded process (``n_envs`` 1), so on N cores the
     wall time is the larger of (total CPU / N) and the longest job.
     """
-    from orchestrator.expand import expand
-    from orchestrator.spec import load
+    from orchestrator.campaign.expand import expand
+    from orchestrator.campaign.spec import load
     from workers.sim.five_finger.runner import env_kwargs
 
     exp = expand(load(path))

@@ -44,9 +44,9 @@ blocks:
 
 
 def _graspcamp(home: Path, trials: int) -> dict[str, Any]:
-    from orchestrator.prepare import prepare_campaign
-    from orchestrator.scheduler import run_campaign
-    from orchestrator.store import Store
+    from orchestrator.run.prepare import prepare_campaign
+    from orchestrator.run.scheduler import run_campaign
+    from orchestrator.store.sqlite import Store
 
     spec = home / "bench.yaml"
     spec.write_text(SPEC.format(per_object=trials // 2))

@@ -10,7 +10,7 @@ training env of ``workers.training.grasp_env``), all in this process, CPU time:
   (MultiInputPolicy, 32x32, n_steps 512, batch 64, 4 epochs here; and with 8 envs
   in a DummyVecEnv, n_steps 64, so inference is batched 8 observations at a time), durable
   checkpoints every quarter of the run into an ``ArtifactStore`` in a temporary
-  directory (``orchestrator.training_session.DurableSession``);
+  directory (``orchestrator.run.training_session.DurableSession``);
 - ``SAC in a job``: the same with SAC (one gradient step per env step), and
   ``SAC updates only``: the same model's ``train()`` on its filled replay buffer,
   which is what an update costs without any env stepping.
@@ -88,8 +88,8 @@ class _Timed:
 def _train(algo: str, total: int, every: int, tmp: Path, kwargs: dict[str, Any], n_envs: int = 1) -> dict[str, Any]:
     from stable_baselines3 import PPO, SAC
 
-    from orchestrator.artifacts import ArtifactStore
-    from orchestrator.training_session import DurableSession
+    from orchestrator.run.training_session import DurableSession
+    from orchestrator.store.artifacts import ArtifactStore
     from workers.training.grasp_env import make_grasp_env
     from workers.training.sb3 import learn
 

@@ -48,9 +48,9 @@ def run_configuration(nodes: int, cpus_per_node: int, trials: int) -> dict[str, 
     import ray
     from ray.cluster_utils import Cluster
 
-    from orchestrator.prepare import prepare_campaign
-    from orchestrator.scheduler import run_campaign
-    from orchestrator.store import Store
+    from orchestrator.run.prepare import prepare_campaign
+    from orchestrator.run.scheduler import run_campaign
+    from orchestrator.store.sqlite import Store
 
     cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": cpus_per_node})
     try:

@@ -110,8 +110,8 @@ def evaluation_specs(trials: int) -> list[Any]:
     """The full campaign's trials with every block's count cut to ``trials`` (same scenes)."""
     import yaml
 
-    from orchestrator.expand import expand
-    from orchestrator.spec import load_text
+    from orchestrator.campaign.expand import expand
+    from orchestrator.campaign.spec import load_text
 
     doc = yaml.safe_load(FULL.read_text())
     for block in doc["blocks"]:

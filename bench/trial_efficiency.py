@@ -110,8 +110,8 @@ def _instrumented(clock: dict[str, float]) -> Iterator[None]:
 
 
 def _specs(trials: int) -> list[Any]:
-    from orchestrator.expand import expand
-    from orchestrator.spec import load_text
+    from orchestrator.campaign.expand import expand
+    from orchestrator.campaign.spec import load_text
 
     text = CAMPAIGN.format(object=OBJECT, policy=POLICY_TYPE, trials=trials)
     return list(expand(load_text(text, "bench/trial_efficiency.py")).trials)
@@ -158,9 +158,9 @@ def _through_graspcamp(trials: int) -> dict[str, float]:
     """Per-trial wall of the same trials as a campaign on one Ray worker."""
     import ray
 
-    from orchestrator.prepare import prepare_campaign
-    from orchestrator.scheduler import connect_ray, run_campaign
-    from orchestrator.store import Store
+    from orchestrator.run.prepare import prepare_campaign
+    from orchestrator.run.scheduler import connect_ray, run_campaign
+    from orchestrator.store.sqlite import Store
 
     text = CAMPAIGN.format(object=OBJECT, policy=POLICY_TYPE, trials=trials)
     with tempfile.TemporaryDirectory(prefix="graspcamp-bench-") as home:

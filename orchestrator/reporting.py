@@ -12,11 +12,11 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from orchestrator.durable_files import write_atomic
 from orchestrator.errors import GraspcampError
+from orchestrator.store.durable_files import write_atomic
 
 if TYPE_CHECKING:
-    from orchestrator.store import Store
+    from orchestrator.store.sqlite import Store
     from results.compare import ComparisonSpec
     from results.learning import TrainingRun
     from results.records import TrialRecord
@@ -27,7 +27,7 @@ REPORT_FILES = {"md": "report.md", "html": "report.html", "json": "report.json"}
 
 
 def comparisons_from_analysis(analysis: Any) -> tuple[ComparisonSpec, ...]:
-    """The spec's ``analysis.comparisons`` (orchestrator.spec.Comparison) as results' specs.
+    """The spec's ``analysis.comparisons`` (orchestrator.campaign.spec.Comparison) as results' specs.
 
     A comparison's ``blocks`` restricts both sides to those blocks.
     """
@@ -58,7 +58,7 @@ def spec_analysis(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None
     """
     if not spec_yaml.strip():
         return None, None
-    from orchestrator.spec import load_text
+    from orchestrator.campaign.spec import load_text
 
     try:
         return load_text(spec_yaml, f"<spec of {campaign}>").analysis, None
@@ -169,7 +169,7 @@ def training_runs(store: Store, campaign: str) -> list[TrainingRun]:
     """The learning curve of each rl job of the campaign, under each policy variant it trains."""
     import json
 
-    from orchestrator.job_curves import curve, job_policies
+    from orchestrator.store.job_curves import curve, job_policies
     from results.learning import TrainingRun
 
     names = job_policies(store, campaign)
@@ -186,7 +186,7 @@ def training_runs(store: Store, campaign: str) -> list[TrainingRun]:
 
 def write_tensorboard(store: Store, campaign: str, out_dir: Path) -> list[Path]:
     """Event files of the campaign's rl jobs under ``out_dir/tensorboard`` (those still missing)."""
-    from orchestrator.tensorboard_logs import write_missing
+    from orchestrator.run.tensorboard_logs import write_missing
 
     written = []
     for run in training_runs(store, campaign):

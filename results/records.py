@@ -17,7 +17,7 @@ from typing import Any
 
 from results.errors import ResultsError
 
-#: The export / record columns (TEAM.md interface 5), in order; ``orchestrator.store`` uses these.
+#: The export / record columns (TEAM.md interface 5), in order; ``orchestrator.store.sqlite`` uses these.
 EXPORT_COLUMNS = (
     "key",
     "campaign",

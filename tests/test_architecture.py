@@ -39,5 +39,5 @@ def test_arrows_only_point_down(package: str) -> None:
 
 def test_the_check_sees_a_lazy_import(tmp_path: Path) -> None:
     bad = tmp_path / "m.py"
-    bad.write_text("def f():\n    from orchestrator.store import Store\n    import results.stats\n")
+    bad.write_text("def f():\n    from orchestrator.store.sqlite import Store\n    import results.stats\n")
     assert imported_packages(bad) == {(2, "orchestrator"), (3, "results")}

@@ -28,8 +28,8 @@ def main(home: Path, trials: int) -> dict[str, Any]:
     import ray
     from ray.cluster_utils import Cluster
 
-    from orchestrator.scheduler import RunSummary, run_campaign
-    from orchestrator.store import Store
+    from orchestrator.run.scheduler import RunSummary, run_campaign
+    from orchestrator.store.sqlite import Store
     from tests.orchestrator.ray_plugins import register, runtime_env
     from workers.trial import TrialSpec
 

@@ -44,8 +44,8 @@ def _wait(predicate: Any, timeout_s: float, what: str) -> None:
 def main(home: Path, address: str, worker_ns: str, link: str, worker_cmd: list[str]) -> dict[str, Any]:
     import ray
 
-    from orchestrator.scheduler import RunSummary, run_campaign
-    from orchestrator.store import Store
+    from orchestrator.run.scheduler import RunSummary, run_campaign
+    from orchestrator.store.sqlite import Store
     from tests.orchestrator.ray_plugins import register, runtime_env
     from workers.trial import TrialSpec
 

@@ -19,7 +19,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from orchestrator.cluster import node_labels
+from orchestrator.run.cluster import node_labels
 from tests.orchestrator.service_server import free_port
 
 

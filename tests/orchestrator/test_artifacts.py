@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.artifacts import ArtifactError, ArtifactStore, order_jobs
+from orchestrator.store.artifacts import ArtifactError, ArtifactStore, order_jobs
 from workers.trial import TrainingJob
 
 
@@ -103,7 +103,7 @@ def test_train_command_runs_once_then_reuses(
     graspcamp_home: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """`graspcamp train` in process (real sim demonstrations, real fits), then `artifacts list`."""
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     spec = tmp_path / "camp.yaml"
     spec.write_text(CAMPAIGN)
@@ -139,7 +139,7 @@ def test_train_command_runs_once_then_reuses(
 
 def test_train_command_bad_spec_is_one_line(tmp_path: Path, graspcamp_home: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     spec = tmp_path / "bad.yaml"
     spec.write_text(CAMPAIGN.replace("svr-v1", "svr-vv1"))

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.cli import main
+from orchestrator.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[2]
 LFD = ROOT / "campaigns" / "lfd_food.yaml"
@@ -135,7 +135,7 @@ def test_commands_write_nothing(
 def test_validate_imports_no_heavy_module() -> None:
     code = (
         "import sys\n"
-        "from orchestrator.cli import main\n"
+        "from orchestrator.cli.main import main\n"
         "try:\n"
         f"    main(['validate', {str(QUICK)!r}])\n"
         "except SystemExit:\n"

@@ -8,7 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from orchestrator.store import Store
+from orchestrator.store.sqlite import Store
 from tests.conftest import ROOT
 
 TRIALS = 300

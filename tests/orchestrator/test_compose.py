@@ -32,7 +32,7 @@ import pytest
 import yaml
 from mcap.reader import make_reader
 
-from orchestrator import remote
+from orchestrator.service import remote
 from tests.orchestrator.service_server import free_port, wait_for
 
 pytestmark = pytest.mark.slow

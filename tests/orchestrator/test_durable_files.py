@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.durable_files import fsync_dir, replacing, write_atomic
-from orchestrator.recording import remove_stale_temp_files, trials_dir
-from orchestrator.store import Store
+from orchestrator.run.recording import remove_stale_temp_files, trials_dir
+from orchestrator.store.durable_files import fsync_dir, replacing, write_atomic
+from orchestrator.store.sqlite import Store
 
 
 def test_write_atomic_replaces_and_leaves_no_temp(tmp_path: Path) -> None:

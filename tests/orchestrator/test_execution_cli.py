@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.store import EXPORT_COLUMNS, Store
+from orchestrator.store.sqlite import EXPORT_COLUMNS, Store
 from tests.conftest import TEST_STATION
 from tests.orchestrator.test_resume import cli, counts, spawn_run, write_spec
 
@@ -78,7 +78,7 @@ def test_list_watch_cancel_resume(
     # a campaign that never ran: cancel it, then resume undoes the cancel
     spec = write_spec(tmp_path / "c.yaml", name="cancel-me", trials=3)
     with Store() as store:
-        from orchestrator.prepare import prepare_campaign
+        from orchestrator.run.prepare import prepare_campaign
 
         prepare_campaign(store, spec)
     assert cli("cancel", "cancel-me") == 0

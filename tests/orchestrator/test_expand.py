@@ -13,8 +13,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from orchestrator.expand import Expansion, Plan, expand
-from orchestrator.spec import CampaignSpec, load, load_text
+from orchestrator.campaign.expand import Expansion, Plan, expand
+from orchestrator.campaign.spec import CampaignSpec, load, load_text
 
 ROOT = Path(__file__).resolve().parents[2]
 CAMPAIGNS = ROOT / "campaigns"

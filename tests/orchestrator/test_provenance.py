@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.artifacts import ArtifactStore
 from orchestrator.reporting import build_campaign_report
-from orchestrator.scheduler import run_campaign
-from orchestrator.store import Store
+from orchestrator.run.scheduler import run_campaign
+from orchestrator.store.artifacts import ArtifactStore
+from orchestrator.store.sqlite import Store
 from results.report import render_json, render_markdown
 from tests.orchestrator.test_scheduler import create, specs
 from workers.mcap_log import read_summary
@@ -59,8 +59,8 @@ def test_engine_versions_follow_the_installed_packages(monkeypatch: pytest.Monke
 
 
 def test_training_keys_change_with_the_engine(monkeypatch: pytest.MonkeyPatch) -> None:
-    from orchestrator.expand import expand
-    from orchestrator.spec import load
+    from orchestrator.campaign.expand import expand
+    from orchestrator.campaign.spec import load
     from tests.conftest import CAMPAIGNS
 
     spec = load(CAMPAIGNS / "quickstart.yaml")

@@ -1,6 +1,6 @@
 """The Ray processes a ``graspcamp serve`` started are all gone after it stops: SIGTERM or kill -9.
 
-Before ``orchestrator.ray_reaper``, ``ray::DashboardAgent`` and
+Before ``orchestrator.run.ray_reaper``, ``ray::DashboardAgent`` and
 ``ray::RuntimeEnvAgent`` outlived both (3 of 3 in the probe of issue 20).
 """
 
@@ -15,7 +15,7 @@ from pathlib import Path
 import httpx
 import pytest
 
-from orchestrator.ray_reaper import _is_ray, descendants, start_time
+from orchestrator.run.ray_reaper import _is_ray, descendants, start_time
 from tests.orchestrator.service_server import free_port, wait_for
 
 pytestmark = [

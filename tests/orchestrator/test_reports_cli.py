@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from orchestrator.reporting import build_campaign_report, write_campaign_reports
-from orchestrator.store import Store
+from orchestrator.store.sqlite import Store
 from results.csv_import import parse_csv
 from results.report import AnalysisPlan, build_report, report_json
 from tests.conftest import CAMPAIGNS
@@ -38,7 +38,7 @@ base,plum,0,0,6,4,0,bob
 
 def gc(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
     """Run `graspcamp ARGV` in process: (exit code, stdout, stderr)."""
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     with pytest.raises(SystemExit) as exit_:
         main(list(argv))
@@ -216,7 +216,7 @@ def test_report_pull_needs_a_server(
 
 def _quickstart_with_outcomes(store: Store) -> str:
     """The quickstart campaign, expanded into the store, its trials' outcomes imported."""
-    from orchestrator.prepare import prepare_campaign
+    from orchestrator.run.prepare import prepare_campaign
 
     name = prepare_campaign(store, CAMPAIGNS / "quickstart.yaml").name
     rows = []
@@ -283,8 +283,8 @@ def test_report_pull_downloads_what_the_server_wrote(
     graspcamp_home: Path, lab_csv: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str], ray_local: None,
 ) -> None:  # fmt: skip
-    from orchestrator.auth import create_token
-    from orchestrator.service import create_app
+    from orchestrator.service.auth import create_token
+    from orchestrator.service.server import create_app
     from tests.orchestrator.service_server import live_server
 
     assert gc(capsys, "results", "import", str(lab_csv), "--campaign", "lab")[0] == 0

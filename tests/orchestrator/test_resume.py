@@ -13,8 +13,8 @@ from typing import Any
 
 import pytest
 
-from orchestrator.cli import main
-from orchestrator.store import Store
+from orchestrator.cli.main import main
+from orchestrator.store.sqlite import Store
 from tests.conftest import ROOT
 from tests.orchestrator.ray_plugins import job_config_env
 from workers.mcap_log import read_summary
@@ -67,7 +67,7 @@ def spawn_run(spec: Path, home: Path, **popen: Any) -> subprocess.Popen[Any]:
 
     code = (
         "from tests.orchestrator.ray_plugins import register; register(); "
-        "from orchestrator.cli import main; import sys; main(sys.argv[1:])"
+        "from orchestrator.cli.main import main; import sys; main(sys.argv[1:])"
     )
     env = {**os.environ, **job_config_env(), "GRASPCAMP_HOME": str(home)}
     address = ray.get_runtime_context().gcs_address

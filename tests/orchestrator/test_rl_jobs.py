@@ -12,13 +12,13 @@ from typing import Any
 
 import pytest
 
-from orchestrator.artifacts import ArtifactStore
-from orchestrator.expand import expand
-from orchestrator.job_curves import curve, training_progress
-from orchestrator.prepare import prepare_campaign
-from orchestrator.scheduler import StopSignal, run_campaign
-from orchestrator.spec import load_text
-from orchestrator.store import Store
+from orchestrator.campaign.expand import expand
+from orchestrator.campaign.spec import load_text
+from orchestrator.run.prepare import prepare_campaign
+from orchestrator.run.scheduler import StopSignal, run_campaign
+from orchestrator.store.artifacts import ArtifactStore
+from orchestrator.store.job_curves import curve, training_progress
+from orchestrator.store.sqlite import Store
 from workers.mcap_log import read_summary
 
 pytestmark = pytest.mark.usefixtures("ray_local")
@@ -189,7 +189,7 @@ def test_worker_killed_mid_training_is_retried_and_resumes(graspcamp_home: Path,
 def test_a_2x2_ppo_sweep_on_the_grasp_env_trains_evaluates_and_reports(
     graspcamp_home: Path, tmp_path: Path
 ) -> None:
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
     from results.tensorboard import read_scalars
 
     spec = tmp_path / "ppo.yaml"

@@ -10,8 +10,8 @@ from typing import Any
 
 import pytest
 
-from orchestrator.scheduler import RunSummary, StopSignal, run_campaign
-from orchestrator.store import Store
+from orchestrator.run.scheduler import RunSummary, StopSignal, run_campaign
+from orchestrator.store.sqlite import Store
 from tests.conftest import TEST_STATION
 from workers.mcap_log import read_summary
 from workers.trial import TrainingJob, TrialSpec
@@ -146,7 +146,7 @@ def test_cancel_from_another_thread_stops_the_run(store: Store) -> None:
 @pytest.fixture
 def stations_ready(monkeypatch: pytest.MonkeyPatch) -> None:
     """The test station has no operator: its readiness check says ready."""
-    monkeypatch.setattr("orchestrator.stations_gate._load_station_ready", lambda: lambda name: (True, ""))
+    monkeypatch.setattr("orchestrator.run.stations_gate._load_station_ready", lambda: lambda name: (True, ""))
 
 
 @pytest.mark.usefixtures("stations_ready")

@@ -14,11 +14,11 @@ from typing import Any
 import pytest
 import yaml
 
-from orchestrator.job_curves import curve
-from orchestrator.prepare import prepare_campaign
 from orchestrator.reporting import write_campaign_reports
-from orchestrator.scheduler import run_campaign
-from orchestrator.store import Store
+from orchestrator.run.prepare import prepare_campaign
+from orchestrator.run.scheduler import run_campaign
+from orchestrator.store.job_curves import curve
+from orchestrator.store.sqlite import Store
 
 CAMPAIGNS = Path(__file__).resolve().parents[2] / "campaigns"
 

@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from orchestrator.expand import expand
-from orchestrator.spec import load_text
+from orchestrator.campaign.expand import expand
+from orchestrator.campaign.spec import load_text
 from results.portioning import beside_reference, paired_error_test, weight_table
 from workers.trial import run_training_job, run_trial
 

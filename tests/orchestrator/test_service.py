@@ -15,9 +15,9 @@ from typing import Any
 import httpx
 import pytest
 
-from orchestrator import remote
 from orchestrator.errors import GraspcampError
-from orchestrator.store import Store
+from orchestrator.service import remote
+from orchestrator.store.sqlite import Store
 from tests.orchestrator.service_server import null_spec, wait_for
 
 pytestmark = pytest.mark.slow
@@ -292,7 +292,7 @@ def test_the_remote_cli_submits_and_reports_errors_as_one_line(
 ) -> None:
     import json
 
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     monkeypatch.setenv("GRASPCAMP_SERVER", server.url)
     monkeypatch.delenv("GRASPCAMP_TOKEN", raising=False)

@@ -12,9 +12,9 @@ from urllib.parse import quote
 import httpx
 import pytest
 
-from orchestrator.auth import create_token
-from orchestrator.service import MAX_BODY_BYTES, create_app
-from orchestrator.store import Store
+from orchestrator.service.auth import create_token
+from orchestrator.service.server import MAX_BODY_BYTES, create_app
+from orchestrator.store.sqlite import Store
 from tests.orchestrator.service_server import live_server, null_spec, wait_for
 
 pytestmark = pytest.mark.slow

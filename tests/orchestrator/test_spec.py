@@ -8,9 +8,9 @@ from pathlib import Path
 import pytest
 from pydantic import ValidationError
 
-from orchestrator.spec import CampaignSpec, json_schema, load, load_text, spec_hash
-from orchestrator.spec_errors import SpecError
-from orchestrator.yaml_source import MAX_NODES, parse
+from orchestrator.campaign.errors import SpecError
+from orchestrator.campaign.spec import CampaignSpec, json_schema, load, load_text, spec_hash
+from orchestrator.campaign.yaml_source import MAX_NODES, parse
 
 ROOT = Path(__file__).resolve().parents[2]
 BAD = ROOT / "tests" / "specs" / "bad"

@@ -20,13 +20,13 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from orchestrator.condition_checks import MAX_COMBINATIONS
-from orchestrator.conditions import combinations, contains, count_combinations, value_key
+from orchestrator.campaign.condition_checks import MAX_COMBINATIONS
+from orchestrator.campaign.conditions import combinations, contains, count_combinations, value_key
+from orchestrator.campaign.errors import SpecError
+from orchestrator.campaign.expand import count, expand, iter_trials
+from orchestrator.campaign.spec import Conditions, load, load_text
 from orchestrator.errors import GraspcampError
-from orchestrator.expand import count, expand, iter_trials
-from orchestrator.prepare import rename
-from orchestrator.spec import Conditions, load, load_text
-from orchestrator.spec_errors import SpecError
+from orchestrator.run.prepare import rename
 from tests.orchestrator.service_server import null_spec
 
 
@@ -193,7 +193,7 @@ def test_control_characters_are_located_refusals(char: str) -> None:
 def test_a_control_character_in_a_file_fails_the_cli_with_one_located_line(
     tmp_path: Any, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     path = tmp_path / "bell.yaml"
     path.write_text(null_spec("bell").replace("main", "ma\x07in"))
@@ -300,7 +300,7 @@ def test_a_file_of_invalid_utf8_is_located(tmp_path: Any) -> None:
 def test_run_as_an_unsafe_name_is_refused_before_the_state_directory_exists(
     graspcamp_home: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str], name: str
 ) -> None:
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     path = tmp_path / "ok.yaml"
     path.write_text(null_spec("ok"))

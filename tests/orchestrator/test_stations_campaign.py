@@ -36,7 +36,7 @@ def station_spec(campaign: str, i: int, **kw: Any) -> TrialSpec:
 
 @pytest.fixture
 def store(graspcamp_home: Path) -> Iterator[Any]:
-    from orchestrator.store import Store
+    from orchestrator.store.sqlite import Store
 
     with Store() as s:
         yield s
@@ -87,7 +87,7 @@ class NoteWatcher:
         self._thread.start()
 
     def _watch(self, path: Path, campaign: str) -> None:
-        from orchestrator.store import Store
+        from orchestrator.store.sqlite import Store
 
         with Store(path) as store:
             while not self._stop.wait(0.05):
@@ -109,7 +109,7 @@ def _create(store: Any, name: str, specs: list[TrialSpec]) -> None:
 
 def run_bounded(store: Any, name: str, limit_s: float = 60.0) -> Any:
     """run_campaign, stopped at once after ``limit_s`` so a broken station cannot hang the suite."""
-    from orchestrator.scheduler import StopSignal, run_campaign
+    from orchestrator.run.scheduler import StopSignal, run_campaign
 
     stop = StopSignal()
     timer = threading.Timer(limit_s, stop.set_immediate)

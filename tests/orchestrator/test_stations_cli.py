@@ -88,8 +88,8 @@ def wait_until(predicate: Any, what: str, timeout_s: float = 60.0) -> None:
 def test_station_trials_wait_for_the_operator_while_sim_goes_on(
     cluster: dict[str, Any], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    from orchestrator.cli import main
-    from orchestrator.store import Store
+    from orchestrator.cli.main import main
+    from orchestrator.store.sqlite import Store
 
     spec = write_spec(tmp_path / "mixed.yaml", "mixed", SIM_BLOCK + HW_BLOCK)
     run = start(["run", str(spec), "--ray-address", cluster["address"], "--quiet", "--no-report"], cluster["env"])
@@ -148,7 +148,7 @@ def test_station_trials_wait_for_the_operator_while_sim_goes_on(
 def test_two_concurrent_campaigns_never_share_the_station(
     cluster: dict[str, Any], tmp_path: Path
 ) -> None:
-    from orchestrator.store import Store
+    from orchestrator.store.sqlite import Store
 
     specs = [write_spec(tmp_path / f"{n}.yaml", n, HW_BLOCK) for n in ("excl-a", "excl-b")]
     console = ConsoleThread(TEST_STATION, ["y", "4", "4", ""] * 4, max_trials=4)

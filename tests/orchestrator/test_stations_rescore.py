@@ -7,8 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.station_state import RescoreError, rescore, score_history
-from orchestrator.store import RecordedResult, Store, UnknownTrialError
+from orchestrator.run.station_state import RescoreError, rescore, score_history
+from orchestrator.store.sqlite import RecordedResult, Store, UnknownTrialError
 from workers.trial import Outcome, TrialResult, TrialSpec
 
 
@@ -90,7 +90,7 @@ def test_rescore_refuses(store: Store, key: str, kwargs: dict, error: type, matc
 
 
 def test_rescore_cli(store: Store, capsys: pytest.CaptureFixture[str]) -> None:
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     with pytest.raises(SystemExit) as exit_info:
         main(["trial", "rescore", "k001dead", "--prehensile", "2.5", "--note", "slipped late"])

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.store import (
+from orchestrator.store.sqlite import (
     EXPORT_COLUMNS,
     CampaignBusyError,
     CampaignExistsError,

@@ -9,11 +9,11 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.auth import authenticate, list_tokens
-from orchestrator.queue import managed_campaigns
-from orchestrator.scheduler import run_campaign
-from orchestrator.store import Store, StoreError
-from orchestrator.store_migrations import SCHEMA_VERSION, stored_version
+from orchestrator.run.scheduler import run_campaign
+from orchestrator.service.auth import authenticate, list_tokens
+from orchestrator.service.queue import managed_campaigns
+from orchestrator.store.migrations import SCHEMA_VERSION, stored_version
+from orchestrator.store.sqlite import Store, StoreError
 from tests.orchestrator.test_scheduler import create, specs
 
 FIXTURE = Path(__file__).parent / "fixtures" / "store_v1.sqlite"  # made by the first release
@@ -50,7 +50,7 @@ def test_a_store_from_a_newer_release_is_refused(tmp_path: Path) -> None:
 def test_reads_do_not_wait_for_a_writer(tmp_path: Path) -> None:
     path = tmp_path / "store.sqlite"
     with Store(path) as writer, Store(path, timeout_s=0.2) as reader:
-        from orchestrator.auth import create_token
+        from orchestrator.service.auth import create_token
 
         token = create_token(writer, "bob")
         held, release = threading.Event(), threading.Event()

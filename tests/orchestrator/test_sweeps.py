@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import pytest
 
-from orchestrator.expand import expand
-from orchestrator.spec import load_text, spec_hash
-from orchestrator.spec_errors import SpecError
+from orchestrator.campaign.errors import SpecError
+from orchestrator.campaign.expand import expand
+from orchestrator.campaign.spec import load_text, spec_hash
 
 SPEC = """\
 name: sweep

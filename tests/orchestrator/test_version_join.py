@@ -11,8 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.cluster import check_head_versions
 from orchestrator.errors import GraspcampError
+from orchestrator.run.cluster import check_head_versions
 from tests.orchestrator.ray_head import ray_head
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -13,8 +13,8 @@ from typing import Any
 
 import pytest
 
-from orchestrator.web import training as training_view
-from orchestrator.web.pages import static_files
+from orchestrator.service.web import training as training_view
+from orchestrator.service.web.pages import static_files
 from tests.conftest import TEST_STATION
 from tests.orchestrator.service_server import wait_for
 from tests.orchestrator.web_harness import Lab, lab, logged_spec, station_at_work
@@ -181,8 +181,8 @@ def test_stations_show_driver_readiness_operator_and_the_trials_waiting(server: 
 
 
 def test_the_training_view_reads_the_curves_rl_jobs_record(tmp_path: Path) -> None:
-    from orchestrator.job_curves import add_point
-    from orchestrator.store import Store
+    from orchestrator.store.job_curves import add_point
+    from orchestrator.store.sqlite import Store
 
     with Store(tmp_path / "s.sqlite") as store:
         for i, at in enumerate((100.0, 101.5, 104.0)):

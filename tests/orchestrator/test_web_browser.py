@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.store import Store
+from orchestrator.store.sqlite import Store
 from tests.conftest import TEST_STATION
 from tests.orchestrator.browser import Browser, chromium_path
 from tests.orchestrator.service_server import wait_for

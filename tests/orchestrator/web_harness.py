@@ -11,9 +11,9 @@ from typing import Any
 import httpx
 import pytest
 
-from orchestrator.auth import create_token
-from orchestrator.service import create_app
-from orchestrator.store import Store
+from orchestrator.service.auth import create_token
+from orchestrator.service.server import create_app
+from orchestrator.store.sqlite import Store
 from tests.orchestrator.service_server import live_server, wait_for
 
 

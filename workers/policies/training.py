@@ -171,7 +171,7 @@ def _fit(job: TrainingJob, inputs: Mapping[str, bytes]) -> bytes:
     return result
 
 
-# Keys of a campaign's ``train:`` section (orchestrator.spec.Training); the fit's own
+# Keys of a campaign's ``train:`` section (orchestrator.campaign.spec.Training); the fit's own
 # hyper-parameters are its ``params``.
 _SECTION_KEYS = {"demonstrations", "source", "min_rating", "objects", "randomization", "params", "seed"}
 

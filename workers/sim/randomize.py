@@ -5,7 +5,7 @@ mapping; ``sample(rng)`` draws one :class:`Draw` in a fixed order (every value
 is drawn even when its range is a point), so the same seed always gives the
 same draw whatever else changes.
 
-The field names are the campaign spec's (``orchestrator.spec.Randomization``).
+The field names are the campaign spec's (``orchestrator.campaign.spec.Randomization``).
 """
 
 from __future__ import annotations

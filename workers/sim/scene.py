@@ -72,6 +72,9 @@ class SceneAddon(Protocol):
 
     name: str
 
+    # Scenes are cached by their arguments, addons included: an addon is a frozen dataclass.
+    def __hash__(self) -> int: ...
+
     def add_to(self, spec: mujoco.MjSpec, parts: HandParts) -> None: ...
 
     def observation_keys(self) -> Sequence[str]: ...

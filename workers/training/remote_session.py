@@ -1,6 +1,6 @@
 """The session of an rl job running as a Ray task: every call goes to the scheduler's sink.
 
-The sink (``orchestrator.training_session.TrainingSink``, a Ray actor on the
+The sink (``orchestrator.run.training_session.TrainingSink``, a Ray actor on the
 scheduler's node) owns the artifact store and the SQLite store; this side holds
 only its handle, so a job runs on any node of the cluster. ``checkpoint`` waits
 for the sink's answer (the checkpoint is durable when it returns); curve points

@@ -279,8 +279,8 @@ def restore_checkpoint(model: Any, blob: bytes) -> dict[str, Any]:
     if "replay.npz" in members:
         _restore_replay(model.replay_buffer, members["replay.npz"])
     random.setstate(_tuples(state["py_rng"]))
-    kind, keys, *rest = state["np_rng"]
-    np.random.set_state((kind, np.asarray(keys, dtype=np.uint32), *rest))
+    kind, keys, pos, has_gauss, cached = state["np_rng"]
+    np.random.set_state((kind, np.asarray(keys, dtype=np.uint32), int(pos), int(has_gauss), float(cached)))
     torch.set_rng_state(tensors["torch_rng"])
     if state["space_rng"] is not None:
         model.action_space.np_random.bit_generator.state = state["space_rng"]

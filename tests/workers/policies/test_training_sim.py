@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from orchestrator.artifacts import ArtifactStore, run_jobs_in_process
+from orchestrator.store.artifacts import ArtifactStore, run_jobs_in_process
 from workers.policies import POLICIES
 from workers.policies.demoset import DemonstrationSet
 from workers.trial import TrainingJob, TrialSpec, run_trial

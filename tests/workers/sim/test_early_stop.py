@@ -15,7 +15,7 @@ from typing import Any
 
 import pytest
 
-from orchestrator.artifacts import ArtifactStore, run_jobs_in_process
+from orchestrator.store.artifacts import ArtifactStore, run_jobs_in_process
 from workers.mcap_log import iter_messages
 from workers.trial import TrainingJob, TrialSpec, run_trial
 

@@ -1,0 +1,100 @@
+"""When may the scheduler send a trial to a hardware station? (interface 7)
+
+A station trial is held while no live Ray node offers the station's resource,
+or while ``workers.stations.station_ready(name)`` says the station is not ready
+(operator absent, station unhealthy). A station that lost a trial is unhealthy
+until ``station_ready`` says ok again. Checks are throttled: they may talk to
+the station.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from orchestrator.store.sqlite import Store
+
+log = logging.getLogger(__name__)
+
+CHECK_EVERY_S = 2.0
+
+
+def station_resource(station: str) -> str:
+    """The Ray custom resource a station's node offers (one unit: one trial at a time)."""
+    return f"station:{station}"
+
+
+def _load_station_ready() -> Callable[[str], tuple[bool, str]] | None:
+    import importlib
+
+    try:
+        module = importlib.import_module("workers.stations")
+    except ImportError:
+        return None
+    fn: Callable[[str], tuple[bool, str]] | None = getattr(module, "station_ready", None)
+    return fn
+
+
+class StationGate:
+    """Throttled readiness of the stations one campaign run uses."""
+
+    def __init__(self, ray: Any) -> None:
+        self.ray = ray
+        self._checked: dict[str, tuple[float, bool, str]] = {}
+        self._unhealthy: dict[str, str] = {}
+        self._note: str | None = None
+        self._station_ready = _load_station_ready()
+
+    def ready(self, station: str) -> tuple[bool, str]:
+        """(True, "") when a trial may be dispatched now; else (False, why)."""
+        now = time.monotonic()
+        cached = self._checked.get(station)
+        if cached and now - cached[0] < CHECK_EVERY_S:
+            return cached[1], cached[2]
+        ok, reason = self._check(station)
+        if ok:
+            self._unhealthy.pop(station, None)
+        elif station in self._unhealthy:
+            reason = f"{reason} (lost a trial: {self._unhealthy[station]})"
+        self._checked[station] = (now, ok, reason)
+        return ok, reason
+
+    def _check(self, station: str) -> tuple[bool, str]:
+        try:
+            offered = self.ray.cluster_resources().get(station_resource(station), 0)
+        except Exception as e:  # GCS unreachable for a moment: hold, say why
+            return False, f"cannot query the cluster: {e}"
+        if not offered:
+            return False, (
+                f"no worker node offers it; run `graspcamp worker start --head HOST:PORT "
+                f"--station {station}` on the station's machine"
+            )
+        if self._station_ready is None:
+            return True, ""
+        try:
+            return self._station_ready(station)
+        except Exception as e:  # a broken driver check holds the station rather than crashing the run
+            log.warning("station_ready(%s) failed", station, exc_info=True)
+            return False, f"readiness check failed: {type(e).__name__}: {e}"
+
+    def lost(self, station: str, reason: str) -> None:
+        """A trial was interrupted: the station is unhealthy until ``station_ready`` says ok."""
+        self._unhealthy[station] = reason
+        self._checked.pop(station, None)
+
+    def publish(
+        self, store: Store, campaign: str, waiting: Sequence[tuple[str, str]], others: Sequence[str] = ()
+    ) -> None:
+        """Show why station trials wait, ``(station, reason)`` each, in the campaign's
+        note and its ``waiting`` list, after them ``others`` (e.g. training jobs that wait
+        for resources) in the note; written only on change."""
+        parts = [f"station {station}: {reason}" for station, reason in waiting] + list(others)
+        note = "; ".join(parts) or None
+        if note != self._note:
+            self._note = note
+            store.set_note(
+                campaign, note, waiting=[{"station": s, "reason": r} for s, r in waiting]
+            )

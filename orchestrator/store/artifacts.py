@@ -1,0 +1,351 @@
+"""The content-addressed store of training artifacts, and the in-process job runner.
+
+An artifact is the bytes a training job produced (a demonstration set, a fitted
+policy), stored under the job's key. Keys hash the job's content only, so two
+campaigns that need the same fit share one artifact, and an artifact that exists
+is never recomputed.
+
+Layout under ``root``::
+
+    <key>.bin    the artifact's bytes
+    <key>.json   its sidecar: kind, object, policy_type, size, sha256, created, campaigns
+
+Both are written to a temporary name, fsynced and renamed; the sidecar is written
+last and is the commit mark: ``has(key)`` is true only once both are complete, so a
+crash mid-``put`` leaves no artifact that looks finished.
+
+Checkpoints of long training jobs live beside them, keyed by the job::
+
+    checkpoints/<key>/<step>.ckpt    a resumable state (opaque bytes of the trainer)
+    checkpoints/<key>/<step>.json    its sidecar (step, size, sha256), the commit mark
+
+written the same way; the newest complete, intact one is what a re-run resumes from.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import hashlib
+import json
+import os
+import re
+import time
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from orchestrator.errors import GraspcampError
+from orchestrator.store.durable_files import fsync_dir, write_atomic
+from workers.provenance import software
+from workers.trial import TrainingJob
+
+_KEY_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,199}$")
+
+
+class ArtifactError(GraspcampError):
+    """A missing, corrupt or unwritable artifact, or a training graph that cannot run."""
+
+
+@dataclass(frozen=True, slots=True)
+class ArtifactInfo:
+    """The sidecar of one artifact."""
+
+    key: str
+    kind: str
+    object: str | None
+    policy_type: str | None
+    size: int
+    sha256: str
+    created: float
+    campaigns: tuple[str, ...] = field(default_factory=tuple)
+    provenance: dict[str, Any] = field(default_factory=dict)
+    """``workers.provenance.software()`` of the process that stored it (older sidecars: empty)."""
+
+    def to_dict(self) -> dict[str, Any]:
+        d = asdict(self)
+        d["campaigns"] = list(self.campaigns)
+        return d
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> ArtifactInfo:
+        d = dict(data)
+        d["campaigns"] = tuple(d.get("campaigns", ()))
+        d["provenance"] = dict(d.get("provenance") or {})
+        return cls(**d)
+
+
+class ArtifactStore:
+    """Training artifacts under ``root`` (created on first write).
+
+    Args:
+        root: the directory, usually ``orchestrator.store.layout.artifacts_dir()``.
+    """
+
+    def __init__(self, root: str | os.PathLike[str]) -> None:
+        self.root = Path(root)
+
+    # -- paths -------------------------------------------------------------
+    def _check_key(self, key: str) -> str:
+        if not isinstance(key, str) or not _KEY_RE.fullmatch(key):
+            raise ArtifactError(
+                f"invalid artifact key {key!r}",
+                hint="keys are 1-200 characters of letters, digits, '_', '.', '-'",
+            )
+        return key
+
+    def _data_path(self, key: str) -> Path:
+        return self.root / f"{self._check_key(key)}.bin"
+
+    def _meta_path(self, key: str) -> Path:
+        return self.root / f"{self._check_key(key)}.json"
+
+    @contextlib.contextmanager
+    def _locked(self) -> Iterator[None]:
+        # Sidecar read-modify-write (adding a campaign) must not lose a concurrent writer's tag.
+        self.root.mkdir(parents=True, exist_ok=True)
+        with open(self.root / ".lock", "a+b") as fh:
+            fcntl.flock(fh, fcntl.LOCK_EX)
+            try:
+                yield
+            finally:
+                fcntl.flock(fh, fcntl.LOCK_UN)
+
+    # -- reading -----------------------------------------------------------
+    def has(self, key: str) -> bool:
+        """True when the artifact and its sidecar are both complete."""
+        return self._meta_path(key).is_file() and self._data_path(key).is_file()
+
+    def info(self, key: str) -> ArtifactInfo:
+        """The sidecar of ``key``; raises ArtifactError when it is missing or unreadable."""
+        path = self._meta_path(key)
+        try:
+            return ArtifactInfo.from_dict(json.loads(path.read_text()))
+        except FileNotFoundError:
+            raise ArtifactError(
+                f"no artifact {key!r} in {self.root}",
+                hint="run `graspcamp train SPEC` to produce it",
+            ) from None
+        except (ValueError, TypeError) as e:
+            raise ArtifactError(
+                f"{path}: unreadable artifact sidecar: {e}",
+                hint=f"delete {path} and its .bin to have it recomputed",
+            ) from e
+
+    def get(self, key: str) -> bytes:
+        """The bytes of ``key``, checked against the sidecar's size and sha256."""
+        info = self.info(key)
+        path = self._data_path(key)
+        try:
+            data = path.read_bytes()
+        except FileNotFoundError:
+            raise ArtifactError(
+                f"artifact {key!r}: sidecar present but {path.name} missing",
+                hint=f"delete {self._meta_path(key)} to have it recomputed",
+            ) from None
+        if len(data) != info.size or hashlib.sha256(data).hexdigest() != info.sha256:
+            raise ArtifactError(
+                f"artifact {key!r} is corrupt ({path}: {len(data)} bytes, sidecar says {info.size})",
+                hint=f"delete {path} and {self._meta_path(key)} to have it recomputed",
+            )
+        return data
+
+    def entries(self, campaign: str | None = None) -> list[ArtifactInfo]:
+        """Every complete artifact, oldest first; only ``campaign``'s when given."""
+        if not self.root.is_dir():
+            return []
+        out = []
+        for meta in self.root.glob("*.json"):
+            key = meta.name[: -len(".json")]
+            if not _KEY_RE.fullmatch(key) or not self._data_path(key).is_file():
+                continue
+            try:
+                info = self.info(key)
+            except ArtifactError:
+                continue
+            if campaign is None or campaign in info.campaigns:
+                out.append(info)
+        return sorted(out, key=lambda i: (i.created, i.key))
+
+    # -- writing -----------------------------------------------------------
+    def put(
+        self,
+        key: str,
+        data: bytes,
+        *,
+        kind: str,
+        object: str | None = None,
+        policy_type: str | None = None,
+        campaign: str | None = None,
+    ) -> ArtifactInfo:
+        """Store ``data`` under ``key`` atomically (or only tag ``campaign`` if it exists)."""
+        if self.has(key):
+            return self.tag(key, campaign) if campaign else self.info(key)
+        self.root.mkdir(parents=True, exist_ok=True)
+        info = ArtifactInfo(
+            key=key, kind=kind, object=object, policy_type=policy_type, size=len(data),
+            sha256=hashlib.sha256(data).hexdigest(), created=time.time(),
+            campaigns=(campaign,) if campaign else (), provenance=software(),
+        )
+        with self._locked():
+            if self.has(key):  # another process finished it while we computed ours
+                return self._tag_unlocked(key, campaign)
+            write_atomic(self._data_path(key), data)
+            write_atomic(self._meta_path(key), _sidecar_bytes(info))
+            fsync_dir(self.root)
+        return info
+
+    def tag(self, key: str, campaign: str | None) -> ArtifactInfo:
+        """Record that ``campaign`` uses artifact ``key``."""
+        with self._locked():
+            return self._tag_unlocked(key, campaign)
+
+    def _tag_unlocked(self, key: str, campaign: str | None) -> ArtifactInfo:
+        info = self.info(key)
+        if not campaign or campaign in info.campaigns:
+            return info
+        info = ArtifactInfo(**{**asdict(info), "campaigns": (*info.campaigns, campaign)})
+        write_atomic(self._meta_path(key), _sidecar_bytes(info))
+        return info
+
+
+    # -- checkpoints of training jobs ---------------------------------------
+    def _checkpoint_dir(self, key: str) -> Path:
+        return self.root / "checkpoints" / self._check_key(key)
+
+    def put_checkpoint(self, key: str, step: int, blob: bytes, *, keep: int = 2) -> None:
+        """Store a resumable state of job ``key`` at ``step`` durably; keep the newest ``keep``."""
+        directory = self._checkpoint_dir(key)
+        directory.mkdir(parents=True, exist_ok=True)
+        name = f"{int(step):012d}"
+        meta = {"step": int(step), "size": len(blob), "sha256": hashlib.sha256(blob).hexdigest(),
+                "created": time.time()}  # fmt: skip
+        write_atomic(directory / f"{name}.ckpt", blob)
+        write_atomic(directory / f"{name}.json", (json.dumps(meta, sort_keys=True) + "\n").encode())
+        fsync_dir(directory)
+        for old in self.checkpoint_steps(key)[:-keep] if keep > 0 else ():
+            for suffix in (".json", ".ckpt"):  # sidecar first: a half-deleted one is not complete
+                with contextlib.suppress(FileNotFoundError):
+                    (directory / f"{old:012d}{suffix}").unlink()
+
+    def checkpoint_steps(self, key: str) -> list[int]:
+        """Steps of the job's complete checkpoints, oldest first."""
+        directory = self._checkpoint_dir(key)
+        if not directory.is_dir():
+            return []
+        steps = []
+        for meta in directory.glob("*.json"):
+            if meta.stem.isdigit() and (directory / f"{meta.stem}.ckpt").is_file():
+                steps.append(int(meta.stem))
+        return sorted(steps)
+
+    def latest_checkpoint(self, key: str) -> tuple[int, bytes] | None:
+        """(step, bytes) of the newest intact checkpoint of job ``key``; None without one.
+
+        A checkpoint whose bytes do not match its sidecar (a disk that lied) is skipped
+        for the one before it.
+        """
+        directory = self._checkpoint_dir(key)
+        for step in reversed(self.checkpoint_steps(key)):
+            try:
+                meta = json.loads((directory / f"{step:012d}.json").read_text())
+                blob = (directory / f"{step:012d}.ckpt").read_bytes()
+            except (OSError, ValueError):
+                continue
+            if len(blob) == meta.get("size") and hashlib.sha256(blob).hexdigest() == meta.get("sha256"):
+                return step, blob
+        return None
+
+
+def _sidecar_bytes(info: ArtifactInfo) -> bytes:
+    return (json.dumps(info.to_dict(), indent=2, sort_keys=True) + "\n").encode()
+
+
+# ---------------------------------------------------------------------------
+# running a training graph in this process
+
+Progress = Callable[[TrainingJob, str, float], None]
+"""``progress(job, state, seconds)`` with state ``cached`` or ``done``."""
+
+
+def order_jobs(jobs: Sequence[TrainingJob], store: ArtifactStore | None = None) -> list[TrainingJob]:
+    """``jobs`` in dependency order (stable: ties keep their given order).
+
+    A dependency must be one of ``jobs`` or already in ``store``.
+    """
+    by_key: dict[str, TrainingJob] = {}
+    for job in jobs:
+        if job.key in by_key and by_key[job.key] != job:
+            raise ArtifactError(f"two different training jobs share the key {job.key!r}")
+        by_key[job.key] = job
+    for job in by_key.values():
+        for dep in job.depends_on:
+            if dep not in by_key and not (store is not None and store.has(dep)):
+                raise ArtifactError(
+                    f"training job {job.key!r} ({job.kind}) depends on {dep!r}, "
+                    "which is neither in the job list nor in the artifact store",
+                    hint="pass every job of the campaign's training graph",
+                )
+    ordered: list[TrainingJob] = []
+    state: dict[str, int] = {}  # 1 visiting, 2 done
+
+    def visit(job: TrainingJob, chain: tuple[str, ...]) -> None:
+        mark = state.get(job.key)
+        if mark == 2:
+            return
+        if mark == 1:
+            raise ArtifactError("training jobs form a cycle: " + " -> ".join((*chain, job.key)))
+        state[job.key] = 1
+        for dep in job.depends_on:
+            if dep in by_key:
+                visit(by_key[dep], (*chain, job.key))
+        state[job.key] = 2
+        ordered.append(job)
+
+    for job in by_key.values():
+        visit(job, ())
+    return ordered
+
+
+def run_jobs_in_process(
+    jobs: Sequence[TrainingJob],
+    store: ArtifactStore,
+    campaign: str | None,
+    progress: Progress | None = None,
+) -> dict[str, int]:
+    """Run every job whose artifact is missing, in dependency order, in this process.
+
+    Existing artifacts are never recomputed (only tagged with ``campaign``).
+
+    Returns:
+        ``{"ran": n, "cached": m}``.
+    """
+    from workers.trial import run_training_job
+
+    counts = {"ran": 0, "cached": 0}
+    for job in order_jobs(jobs, store):
+        t0 = time.perf_counter()
+        if store.has(job.key):
+            if campaign:
+                store.tag(job.key, campaign)
+            counts["cached"] += 1
+            if progress:
+                progress(job, "cached", time.perf_counter() - t0)
+            continue
+        inputs = {dep: store.get(dep) for dep in job.depends_on}
+        session = None
+        if job.kind == "rl":  # checkpoints into the store: a killed `graspcamp train` resumes
+            from orchestrator.run.training_session import DurableSession
+            from workers.policies.training import rl_job
+
+            session = DurableSession(rl_job(job), store)
+        data = run_training_job(job, inputs, session)
+        store.put(
+            job.key, data, kind=job.kind, object=job.object, policy_type=job.policy_type,
+            campaign=campaign,
+        )
+        counts["ran"] += 1
+        if progress:
+            progress(job, "done", time.perf_counter() - t0)
+    return counts
