@@ -8,7 +8,10 @@ class WorkerError(Exception):
 
     Attributes:
         hint: one sentence telling the user how to fix it (may be empty).
+        exit_code: the CLI's exit code: 2 for bad input, 1 for a runtime failure.
     """
+
+    exit_code = 2
 
     def __init__(self, message: str, *, hint: str = "") -> None:
         super().__init__(message)
@@ -43,9 +46,13 @@ class PhysicsError(WorkerError):
     A trial that raises this is recorded as errored, never as a failed grasp.
     """
 
+    exit_code = 1
+
 
 class StationLostError(WorkerError):
     """A hardware station stopped answering mid-trial (heartbeat lost, disconnect).
 
     The trial is interrupted and re-queued; it is neither a failure nor an error.
     """
+
+    exit_code = 1

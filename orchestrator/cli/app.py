@@ -1,41 +1,41 @@
-"""The CLI's command modules and the sub-command groups they share.
+"""The typer app ``graspcamp``, composed from its command modules.
 
-Each module registers its commands on ``root`` (top-level commands) or on one of
-the groups below when imported; ``orchestrator.cli`` imports every module. Command modules import only typer and rich at module
-level: ray, mujoco, torch and sklearn are imported inside the commands, so that
-``graspcamp --help`` stays fast.
+Each command module declares its commands on typers of its own: ``commands`` for
+top-level commands and ``GROUP_COMMANDS`` for what it adds to a sub-command group
+(``trial``, ``worker``...). ``build_app`` adds them explicitly, so no command
+exists because some module happened to be imported. Command modules import only
+typer and rich at module level: ray, mujoco, torch and sklearn are imported
+inside the commands, so that ``graspcamp --help`` stays fast.
 """
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+from typing import Annotated
+
 import typer
 
-root = typer.Typer(
-    name="graspcamp",
-    help="Run robot-grasping trial campaigns: YAML spec -> trials on Ray -> MCAP logs -> reports.",
-    no_args_is_help=True,
-    pretty_exceptions_enable=False,
-    add_completion=False,
-)
+from orchestrator.cli import campaign, execution, reports, service_commands, stations, training
+from orchestrator.cli.options import ENVIRONMENT
 
-results_app = typer.Typer(help="Import and export trial records.", no_args_is_help=True)
-trial_app = typer.Typer(help="Inspect and rescore single trials.", no_args_is_help=True)
-worker_app = typer.Typer(help="Start and list Ray worker nodes.", no_args_is_help=True)
-artifacts_app = typer.Typer(help="Training artifacts (demonstrations, fitted policies).", no_args_is_help=True)
-token_app = typer.Typer(help="API tokens of the HTTP service.", no_args_is_help=True)
-station_app = typer.Typer(help="Hardware stations and the operator console.", no_args_is_help=True)
+COMMAND_MODULES = (campaign, training, execution, reports, service_commands, stations)
 
-GROUPS: dict[str, typer.Typer] = {
-    "results": results_app,
-    "trial": trial_app,
-    "worker": worker_app,
-    "artifacts": artifacts_app,
-    "token": token_app,
-    "station": station_app,
+GROUP_HELP = {
+    "results": "Import and export trial records.",
+    "trial": "Inspect and rescore single trials.",
+    "worker": "Start and list Ray worker nodes.",
+    "artifacts": "Training artifacts (demonstrations, fitted policies).",
+    "token": "API tokens of the HTTP service.",
+    "station": "Hardware stations and the operator console.",
 }
 
-for _name, _group in GROUPS.items():
-    root.add_typer(_group, name=_name)
+HELP = "Run robot-grasping trial campaigns: YAML spec -> trials on Ray -> MCAP logs -> reports."
+EPILOG = (
+    "Environment: " + "; ".join(f"{name}: {what}" for name, what in ENVIRONMENT.items()) + ". "
+    "Exit codes: 0 success; 1 a runtime failure (Ray, the server or a station failed); "
+    "2 bad input (spec, arguments, names); 130 interrupted."
+)
 
 
 def _print_version(value: bool) -> None:
@@ -49,11 +49,34 @@ def _print_version(value: bool) -> None:
         raise typer.Exit()
 
 
-@root.callback()
 def _options(
-    version: bool = typer.Option(
-        False, "--version", callback=_print_version, is_eager=True,
+    version: Annotated[bool, typer.Option(
+        "--version", callback=_print_version, is_eager=True,
         help="Print graspcamp's version, commit and engine versions, then exit.",
-    ),
+    )] = False,
+    home: Annotated[Path | None, typer.Option(
+        "--home", envvar="GRASPCAMP_HOME", show_envvar=True, show_default=False,
+        help="State directory (store, trial logs, artifacts, reports); default ./runs.",
+    )] = None,
 ) -> None:
     """Run robot-grasping trial campaigns: YAML spec -> trials on Ray -> MCAP logs -> reports."""
+    if home is not None:
+        # The store layout, Ray workers and a served head all read the home from here.
+        os.environ["GRASPCAMP_HOME"] = str(home)
+
+
+def build_app() -> typer.Typer:
+    """The ``graspcamp`` app: every command module's commands, groups last."""
+    root = typer.Typer(
+        name="graspcamp", help=HELP, epilog=EPILOG, no_args_is_help=True,
+        pretty_exceptions_enable=False, add_completion=False,
+    )  # fmt: skip
+    root.callback()(_options)
+    groups = {name: typer.Typer(help=text, no_args_is_help=True) for name, text in GROUP_HELP.items()}
+    for module in COMMAND_MODULES:
+        root.add_typer(module.commands)
+        for name, sub in module.GROUP_COMMANDS.items():
+            groups[name].add_typer(sub)
+    for name, group in groups.items():
+        root.add_typer(group, name=name)
+    return root

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import sys
-from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -17,19 +16,19 @@ from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
-from orchestrator.cli.app import root
+from orchestrator.cli.options import DataFormat, FormatOption
 from orchestrator.errors import GraspcampError
 
 if TYPE_CHECKING:
     from orchestrator.campaign.expand import Counts
     from orchestrator.campaign.spec import CampaignSpec
 
+
+# Added to the app by orchestrator.cli.app.build_app.
+commands = typer.Typer()
+GROUP_COMMANDS: dict[str, typer.Typer] = {}
+
 SpecArgument = Annotated[Path, typer.Argument(help="Campaign YAML file.", show_default=False)]
-
-
-class OutputFormat(StrEnum):
-    table = "table"
-    json = "json"
 
 
 def _load(path: Path) -> CampaignSpec:
@@ -50,13 +49,20 @@ def _load(path: Path) -> CampaignSpec:
         ) from e
 
 
-@root.command()
-def validate(spec: SpecArgument) -> None:
+@commands.command()
+def validate(spec: SpecArgument, format: FormatOption = DataFormat.text) -> None:
     """Check a campaign spec; print its counts, or every problem with file:line:column."""
     from orchestrator.campaign.expand import count
 
     counts = count(_load(spec))  # arithmetic: a million trials cost no memory here
     n_blocks = len(counts.blocks)
+    if format is DataFormat.json:
+        print(json.dumps({
+            "spec": str(spec), "ok": True, "campaign": counts.campaign, "spec_hash": counts.spec_hash,
+            "trials": counts.total, "cells": counts.cells, "blocks": dict(counts.blocks),
+            "jobs": len(counts.jobs),
+        }))  # fmt: skip
+        return
     print(
         f"{spec}: ok: campaign {counts.campaign}: {counts.total} trials in "
         f"{counts.cells} cells, {n_blocks} block{'s' if n_blocks != 1 else ''} "
@@ -65,12 +71,10 @@ def validate(spec: SpecArgument) -> None:
     )
 
 
-@root.command()
+@commands.command()
 def expand(
     spec: SpecArgument,
-    format: Annotated[
-        OutputFormat, typer.Option("--format", "-f", help="table, or json for scripts.")
-    ] = OutputFormat.table,
+    format: FormatOption = DataFormat.text,
     trials: Annotated[
         bool, typer.Option("--trials", help="Also list every trial with its key and seed.")
     ] = False,
@@ -80,7 +84,7 @@ def expand(
 
     loaded = _load(spec)
     counts = count(loaded)  # the header by arithmetic; cells and trials then stream out
-    if format is OutputFormat.json:
+    if format is DataFormat.json:
         _stream_json(loaded, counts, with_trials=trials)
         return
     out = Console(highlight=False)
@@ -153,7 +157,7 @@ def _stream_json(spec: CampaignSpec, counts: Counts, *, with_trials: bool) -> No
     write("\n}\n")
 
 
-@root.command()
+@commands.command()
 def schema() -> None:
     """Print the JSON Schema of campaign specs (for editor completion and checks)."""
     from orchestrator.campaign.spec import json_schema

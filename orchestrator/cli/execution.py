@@ -8,24 +8,33 @@ from __future__ import annotations
 
 import json
 import signal
+from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from orchestrator.cli.app import results_app, root, trial_app, worker_app
-from orchestrator.errors import GraspcampError
+from orchestrator.cli.options import CampaignName, DataFormat, FormatOption, RayAddress, Server
+from orchestrator.errors import GraspcampError, RuntimeFailure
 
 if TYPE_CHECKING:
     from orchestrator.run.scheduler import RunSummary
     from orchestrator.store.sqlite import Store
 
-RayAddress = Annotated[str | None, typer.Option(
-    "--ray-address", envvar="GRASPCAMP_RAY_ADDRESS",
-    help="Ray cluster to join (HOST:PORT or 'auto'); default: a local Ray.",
-)]  # fmt: skip
-Server = Annotated[str | None, typer.Option("--server", help="graspcamp server URL (default $GRASPCAMP_SERVER).")]
-CampaignName = Annotated[str, typer.Argument(help="Campaign name.", show_default=False)]
+
+# Added to the app by orchestrator.cli.app.build_app.
+commands = typer.Typer()
+results_commands = typer.Typer()
+trial_commands = typer.Typer()
+worker_commands = typer.Typer()
+GROUP_COMMANDS: dict[str, typer.Typer] = {"results": results_commands, "trial": trial_commands, "worker": worker_commands}
+
+
+
+class ExportFormat(StrEnum):
+    csv = "csv"
+    parquet = "parquet"
+
 TrialKey = Annotated[str, typer.Argument(help="Trial key (or a unique prefix).", show_default=False)]
 Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="No live view.")]
 Report = Annotated[bool, typer.Option("--report/--no-report", help="Write the report at the end.")]
@@ -52,7 +61,7 @@ def _server(option: str | None) -> str | None:
 
 
 # --------------------------------------------------------------------- run & resume
-@root.command()
+@commands.command()
 def run(
     spec: Annotated[Path, typer.Argument(help="Campaign YAML.", show_default=False)],
     as_name: Annotated[str | None, typer.Option("--as", help="Run the spec as a new campaign NAME.")] = None,
@@ -89,7 +98,7 @@ def run(
         _run_and_finish(store, prepared.name, ray_address, quiet=quiet, report=report)
 
 
-@root.command()
+@commands.command()
 def resume(
     campaign: CampaignName,
     ray_address: RayAddress = None,
@@ -169,7 +178,7 @@ def _write_report(store: Store, name: str) -> None:
 
 
 # ------------------------------------------------------------------ cancel & status
-@root.command()
+@commands.command()
 def cancel(
     campaign: CampaignName,
     server: Server = None,
@@ -187,14 +196,13 @@ def cancel(
     _echo(f"cancelled {campaign}: {n} unfinished trials cancelled")
 
 
-@root.command()
+@commands.command()
 def status(
     campaign: Annotated[str | None, typer.Argument(help="Campaign name (default: every campaign).")] = None,
-    fmt: Annotated[str, typer.Option("--format", help="table or json.")] = "table",
+    fmt: FormatOption = DataFormat.text,
     server: Server = None,
 ) -> None:
     """Trial counts of one campaign or of every campaign."""
-    _check_format(fmt, ("table", "json"))
     url = _server(server)
     rows: list[dict[str, Any]]
     if url:
@@ -226,7 +234,7 @@ def status(
     )  # fmt: skip
 
 
-@root.command()
+@commands.command()
 def watch(
     campaign: CampaignName,
     server: Server = None,
@@ -275,12 +283,11 @@ def _shown_state(record: Any) -> str:
     return f"{record.state} (stale)" if record.state == "running" and stale else str(record.state)
 
 
-@root.command("list")
-def list_campaigns(fmt: Annotated[str, typer.Option("--format", help="table or json.")] = "table") -> None:
+@commands.command("list")
+def list_campaigns(fmt: FormatOption = DataFormat.text) -> None:
     """Every campaign in the store, oldest first."""
     import datetime as dt
 
-    _check_format(fmt, ("table", "json"))
     with _open_store() as store:
         rows = []
         for c in store.campaigns():
@@ -296,11 +303,6 @@ def list_campaigns(fmt: Annotated[str, typer.Option("--format", help="table or j
         _echo("no campaigns yet (start one with `graspcamp run SPEC`)")
     else:
         _print_table(list(rows[0]), [list(r.values()) for r in rows])
-
-
-def _check_format(fmt: str, allowed: tuple[str, ...]) -> None:
-    if fmt not in allowed:
-        raise GraspcampError(f"--format {fmt!r} is not supported", hint="use " + " or ".join(allowed))
 
 
 def _print_table(columns: list[str], rows: list[list[Any]]) -> None:
@@ -320,16 +322,15 @@ def _print_table(columns: list[str], rows: list[list[Any]]) -> None:
 
 
 # -------------------------------------------------------------------------- export
-@results_app.command("export")
+@results_commands.command("export")
 def results_export(
     campaign: CampaignName,
     output: Annotated[Path, typer.Option("-o", "--output", help="File to write.", show_default=False)],
-    fmt: Annotated[str, typer.Option("--format", help="csv or parquet.")] = "csv",
+    fmt: Annotated[ExportFormat, typer.Option("--format", help="The file format.")] = ExportFormat.csv,
 ) -> None:
     """One row per trial: key, block, policy, trained_on, object, condition, seed, state, outcome."""
     from orchestrator.cli.exporting import export_rows
 
-    _check_format(fmt, ("csv", "parquet"))
     with _open_store() as store:
         rows = store.trial_rows(campaign)
     export_rows(rows, output, fmt)
@@ -337,15 +338,14 @@ def results_export(
 
 
 # --------------------------------------------------------------------------- trials
-@trial_app.command("show")
+@trial_commands.command("show")
 def trial_show(
     key: TrialKey,
-    fmt: Annotated[str, typer.Option("--format", help="text or json.")] = "text",
+    fmt: FormatOption = DataFormat.text,
 ) -> None:
     """A trial's record and its MCAP log's outcome, channels and message counts."""
     from orchestrator.cli.exporting import trial_report
 
-    _check_format(fmt, ("text", "json"))
     with _open_store() as store:
         row = store.trial(key)
     info = trial_report(row)
@@ -368,7 +368,7 @@ def trial_show(
         typer.echo("traceback:\n" + row["traceback"])
 
 
-@trial_app.command("path")
+@trial_commands.command("path")
 def trial_path(key: TrialKey) -> None:
     """The path of a trial's MCAP log (open it in Foxglove)."""
     with _open_store() as store:
@@ -382,7 +382,7 @@ def trial_path(key: TrialKey) -> None:
 
 
 # -------------------------------------------------------------------------- workers
-@worker_app.command("start")
+@worker_commands.command("start")
 def worker_start(
     head: Annotated[str, typer.Option("--head", help="The head's HOST:PORT.", show_default=False)],
     cpus: Annotated[int | None, typer.Option("--cpus", help="CPUs to offer (default: all).")] = None,
@@ -409,22 +409,21 @@ def worker_start(
         _echo("worker node stopped (the rest of the cluster goes on)")
         return
     if code:
-        raise GraspcampError(f"ray start exited with code {code}", hint="see its output above")
+        raise RuntimeFailure(f"ray start exited with code {code}", hint="see its output above")
     if station:
         agent = f"its agent runs driver {driver}" if driver else "no agent (give --driver to start one)"
         _echo(f"station {station}: resource station:{station} offered; {agent}")
 
 
-@worker_app.command("list")
+@worker_commands.command("list")
 def worker_list(
     ray_address: Annotated[str | None, typer.Option(
         "--ray-address", envvar="GRASPCAMP_RAY_ADDRESS", help="Cluster to inspect."
     )] = "auto",
     server: Server = None,
-    fmt: Annotated[str, typer.Option("--format", help="table or json.")] = "table",
+    fmt: FormatOption = DataFormat.text,
 ) -> None:
     """The cluster's nodes: CPUs, stations, liveness."""
-    _check_format(fmt, ("table", "json"))
     url = _server(server)
     if url:
         from orchestrator.service import remote

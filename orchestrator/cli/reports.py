@@ -11,11 +11,16 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from orchestrator.cli.app import results_app, root
 from orchestrator.errors import GraspcampError
 
 if TYPE_CHECKING:
     from results.report import Report
+
+
+# Added to the app by orchestrator.cli.app.build_app.
+commands = typer.Typer()
+results_commands = typer.Typer()
+GROUP_COMMANDS: dict[str, typer.Typer] = {"results": results_commands}
 
 FORMATS = ("md", "html", "json")
 PAIR_BY = ("object", "cell", "trial")
@@ -26,7 +31,7 @@ def _echo(message: str) -> None:
     typer.echo(message, err=True)
 
 
-@root.command(
+@commands.command(
     epilog="Remote form: graspcamp report pull CAMPAIGN -o DIR [--server URL] downloads the "
     "report the server writes (report.md, report.html, report.json and the plots) into DIR "
     "(default ./CAMPAIGN-report); the server is --server or $GRASPCAMP_SERVER."
@@ -206,7 +211,7 @@ def _pull(campaign: str, out_dir: Path, server_option: str | None) -> None:
         typer.echo(str(path))
 
 
-@results_app.command("import")
+@results_commands.command("import")
 def results_import(
     file: Annotated[
         Path, typer.Argument(help="CSV file of trials.", metavar="FILE.csv", show_default=False)
@@ -257,7 +262,7 @@ def results_import(
     _echo(f"imported {count} trials from {file} into campaign {campaign!r}")
 
 
-@root.command("table")
+@commands.command("table")
 def table(
     campaign: Annotated[str, typer.Argument(help="Campaign name.", metavar="CAMPAIGN", show_default=False)],
     rows: Annotated[

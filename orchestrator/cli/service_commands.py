@@ -17,22 +17,25 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 from rich.console import Console
 
-from orchestrator.cli.app import root, token_app
-from orchestrator.errors import GraspcampError
+from orchestrator.cli.options import DataFormat, FormatOption
+from orchestrator.cli.options import Server as ServerOption
+from orchestrator.errors import GraspcampError, RuntimeFailure
 
 if TYPE_CHECKING:
     from orchestrator.store.sqlite import Store
 
+
+# Added to the app by orchestrator.cli.app.build_app.
+commands = typer.Typer()
+token_commands = typer.Typer()
+GROUP_COMMANDS: dict[str, typer.Typer] = {"token": token_commands}
+
 _out = Console(highlight=False, soft_wrap=True)
 _err = Console(stderr=True, highlight=False, soft_wrap=True)
 
-ServerOption = Annotated[
-    str | None,
-    typer.Option("--server", help="graspcamp server URL (default $GRASPCAMP_SERVER).", show_default=False),
-]
 
 
-@root.command()
+@commands.command()
 def serve(
     host: Annotated[str, typer.Option(help="Address to bind; anything but loopback must be asked for.")] = "127.0.0.1",
     port: Annotated[int, typer.Option(help="HTTP port.", min=0, max=65535)] = 8470,
@@ -142,14 +145,14 @@ def _wait_for_port(host: str, port: int, proc: subprocess.Popen[bytes], *, timeo
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
         if proc.poll() is not None:
-            raise GraspcampError(f"the Ray head exited with code {proc.returncode}", hint="see its output above")
+            raise RuntimeFailure(f"the Ray head exited with code {proc.returncode}", hint="see its output above")
         with contextlib.suppress(OSError), socket.create_connection((host, port), timeout=1.0):
             return
         time.sleep(0.25)
-    raise GraspcampError(f"the Ray head did not open port {port} within {timeout_s:.0f} s")
+    raise RuntimeFailure(f"the Ray head did not open port {port} within {timeout_s:.0f} s")
 
 
-@root.command()
+@commands.command()
 def submit(
     spec: Annotated[Path, typer.Argument(help="Campaign YAML file.", show_default=False)],
     server: ServerOption = None,
@@ -158,7 +161,7 @@ def submit(
         str | None, typer.Option("--as", help="Submit under another campaign name.", show_default=False)
     ] = None,
     watch: Annotated[bool, typer.Option("--watch", help="Follow it live after submitting.")] = False,
-    format: Annotated[str, typer.Option("--format", help="table or json.")] = "table",
+    format: FormatOption = DataFormat.text,
 ) -> None:
     """Submit a campaign to a graspcamp server (validated there as `validate` does)."""
     from orchestrator.service import remote
@@ -186,7 +189,7 @@ def _store() -> Store:
     return Store()
 
 
-@token_app.command("create")
+@token_commands.command("create")
 def token_create(
     name: Annotated[str, typer.Argument(help="Who the token is for (a user or a script).", show_default=False)],
     admin: Annotated[bool, typer.Option("--admin", help="May see and cancel every campaign.")] = False,
@@ -200,13 +203,17 @@ def token_create(
     _out.print(token)
 
 
-@token_app.command("list")
-def token_list() -> None:
+@token_commands.command("list")
+def token_list(format: FormatOption = DataFormat.text) -> None:
     """List token names and roles (never the tokens)."""
     from orchestrator.service.auth import list_tokens
 
     with _store() as store:
         rows = list_tokens(store)
+    if format == "json":
+        typer.echo(json.dumps([{"name": r["name"], "admin": bool(r["admin"]), "created_at": r["created_at"]}
+                               for r in rows], indent=2))  # fmt: skip
+        return
     if not rows:
         _err.print("no tokens; create one with `graspcamp token create NAME`")
     for row in rows:
@@ -214,7 +221,7 @@ def token_list() -> None:
         _out.print(f"{row['name']}\t{'admin' if row['admin'] else 'user'}\t{created}")
 
 
-@token_app.command("revoke")
+@token_commands.command("revoke")
 def token_revoke(name: Annotated[str, typer.Argument(help="Token name.", show_default=False)]) -> None:
     """Delete a token: requests with it get 401 from now on."""
     from orchestrator.service.auth import revoke_token

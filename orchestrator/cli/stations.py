@@ -8,7 +8,15 @@ from typing import Annotated, Any
 import typer
 from rich.console import Console
 
-from orchestrator.cli.app import station_app, trial_app
+from orchestrator.cli.options import DataFormat, FormatOption
+
+# Added to the app by orchestrator.cli.app.build_app.
+commands = typer.Typer()
+station_commands = typer.Typer()
+trial_commands = typer.Typer()
+GROUP_COMMANDS: dict[str, typer.Typer] = {"station": station_commands, "trial": trial_commands}
+
+
 
 _out = Console(highlight=False, soft_wrap=True)
 
@@ -77,7 +85,7 @@ class TerminalIO:
         return None
 
 
-@station_app.command()
+@station_commands.command()
 def attach(
     name: Annotated[str, typer.Argument(help="Station name (as in backend station:NAME).")],
     ray_address: Annotated[
@@ -103,20 +111,17 @@ def attach(
         _out.print(f"\nDetached from station {name} ({console.scored} trials scored).")
 
 
-@station_app.command("list")
+@station_commands.command("list")
 def list_stations(
     ray_address: Annotated[
         str | None, typer.Option("--ray-address", help="Head node HOST:PORT (default: auto).")
     ] = None,
-    fmt: Annotated[str, typer.Option("--format", help="table or json.")] = "table",
+    fmt: FormatOption = DataFormat.text,
 ) -> None:
     """The stations of the cluster: driver, whether they are ready, who attends them."""
-    from orchestrator.errors import GraspcampError
     from workers.stations import stations_overview
     from workers.stations.desk import join_ray
 
-    if fmt not in ("table", "json"):
-        raise GraspcampError(f"--format {fmt!r} is not supported", hint="use table or json")
     join_ray(ray_address)
     rows = stations_overview()
     if fmt == "json":
@@ -135,7 +140,7 @@ def list_stations(
         )
 
 
-@station_app.command()
+@station_commands.command()
 def emulate(
     name: Annotated[str, typer.Argument(help="Station name the emulator answers to.")],
     port: Annotated[int, typer.Option("--port", help="TCP port on 127.0.0.1 (0: any free one).")] = 0,
@@ -166,7 +171,7 @@ def emulate(
         _out.print("emulator stopped")
 
 
-@trial_app.command()
+@trial_commands.command()
 def rescore(
     key: Annotated[str, typer.Argument(help="Trial key (a unique prefix of >= 6 characters).")],
     prehensile: Annotated[

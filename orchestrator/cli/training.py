@@ -11,10 +11,16 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from orchestrator.cli.app import artifacts_app, root
+from orchestrator.cli.options import DataFormat, FormatOption
 
 if TYPE_CHECKING:
     from workers.trial import TrainingJob
+
+
+# Added to the app by orchestrator.cli.app.build_app.
+commands = typer.Typer()
+artifacts_commands = typer.Typer()
+GROUP_COMMANDS: dict[str, typer.Typer] = {"artifacts": artifacts_commands}
 
 _out = Console(highlight=False, soft_wrap=True)
 
@@ -39,7 +45,7 @@ def _job_label(job: TrainingJob) -> str:
     return f"fit {job.policy_type} on {target}"
 
 
-@root.command()
+@commands.command()
 def train(
     spec: Annotated[Path, typer.Argument(help="Campaign YAML file.", show_default=False)],
     dry_run: Annotated[bool, typer.Option("--dry-run", help="List the jobs; run nothing.")] = False,
@@ -86,19 +92,18 @@ def _size(n: int) -> str:
     return f"{n} B"  # pragma: no cover
 
 
-@artifacts_app.command("list")
+@artifacts_commands.command("list")
 def list_artifacts(
     campaign: Annotated[str | None, typer.Option("--campaign", "-c", help="Only this campaign's.")] = None,
-    as_json: Annotated[bool, typer.Option("--json", help="One JSON object per line.")] = False,
+    format: FormatOption = DataFormat.text,
 ) -> None:
     """Show stored training artifacts with their kinds, sizes and keys."""
     from orchestrator.store.artifacts import ArtifactStore
     from orchestrator.store.layout import artifacts_dir
 
     infos = ArtifactStore(artifacts_dir()).entries(campaign)
-    if as_json:
-        for info in infos:
-            _out.print(json.dumps(info.to_dict(), sort_keys=True), markup=False)
+    if format == "json":
+        typer.echo(json.dumps([info.to_dict() for info in infos], indent=2, sort_keys=True))
         return
     if not infos:
         _out.print("no artifacts" + (f" for campaign {campaign}" if campaign else ""))

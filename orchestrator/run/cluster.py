@@ -15,7 +15,7 @@ import sys
 from collections.abc import Sequence
 from typing import Any
 
-from orchestrator.errors import GraspcampError
+from orchestrator.errors import GraspcampError, RuntimeFailure
 from orchestrator.run.stations_gate import station_resource
 
 STATION_LABEL = "graspcamp.io/station"
@@ -110,7 +110,7 @@ def check_head_versions(head: str, *, timeout_s: float = 30.0) -> None:
         try:
             infos = GcsClient(address=head).get_all_node_info(timeout=timeout_s)
         except Exception as e:
-            raise GraspcampError(
+            raise RuntimeFailure(
                 f"cannot reach the Ray head at {head}: {e}",
                 hint="check the address; `graspcamp serve --ray-head-port` prints it",
             ) from e
@@ -118,14 +118,14 @@ def check_head_versions(head: str, *, timeout_s: float = 30.0) -> None:
         if heads:
             break
         if time.monotonic() > deadline:
-            raise GraspcampError(f"the Ray cluster at {head} has no live head node")
+            raise RuntimeFailure(f"the Ray cluster at {head} has no live head node")
         time.sleep(0.5)
     labels = dict(heads[0].labels)
     ours = join_versions()
     for name, label in VERSION_LABELS.items():
         theirs = labels.get(label)
         if theirs is not None and theirs != _label_value(ours[name]):
-            raise GraspcampError(
+            raise RuntimeFailure(
                 f"this node has {name} {ours[name]} but the head at {head} has {name} {theirs}: "
                 "a campaign must never mix engines, so this node does not join",
                 hint="install the same release here from the same requirements.lock as the head",
@@ -201,9 +201,9 @@ def _wait_for_station_node(head: str, station: str, node: subprocess.Popen[bytes
     deadline = time.monotonic() + 120
     while station_node_id(station) is None:
         if node.poll() is not None:
-            raise GraspcampError(f"ray start exited with code {node.returncode}", hint="see its output above")
+            raise RuntimeFailure(f"ray start exited with code {node.returncode}", hint="see its output above")
         if time.monotonic() > deadline:
-            raise GraspcampError(f"the node of station {station!r} did not register with the head")
+            raise RuntimeFailure(f"the node of station {station!r} did not register with the head")
         time.sleep(0.5)
 
 
@@ -218,7 +218,7 @@ def _start_agent_on_station_node(head: str, station: str, driver: str, options: 
     connect_ray(head)
     node_id = station_node_id(station)
     if node_id is None:
-        raise GraspcampError(f"no live node offers station {station!r}")
+        raise RuntimeFailure(f"no live node offers station {station!r}")
     start_agent(station, driver, options, node_id=node_id)
 
 
@@ -266,7 +266,7 @@ def connect_ray(address: str | None = None, *, num_cpus: int | None = None) -> N
     try:
         import ray
     except ImportError as e:  # pragma: no cover - ray is a dependency
-        raise GraspcampError("ray is not installed", hint="pip install 'ray[default]'") from e
+        raise RuntimeFailure("ray is not installed", hint="pip install 'ray[default]'") from e
     if ray.is_initialized():
         return
     kwargs: dict[str, Any] = {
@@ -285,14 +285,14 @@ def connect_ray(address: str | None = None, *, num_cpus: int | None = None) -> N
 
             watch()  # its agents would outlive a kill -9 (or a SIGTERM) of this process
     except ConnectionError as e:
-        raise GraspcampError(
+        raise RuntimeFailure(
             f"cannot reach the Ray cluster at {address}: {e}",
             hint="check the head's address (ray status on the head shows it)",
         ) from e
     except Exception as e:  # Ray raises a bare Exception when its node is slow to start
         if address or "timed out" not in str(e).lower():
             raise
-        raise GraspcampError(
+        raise RuntimeFailure(
             f"the local Ray did not start: {e}",
             hint="the machine may be overloaded: retry when it is quieter; nothing was lost "
             "(`graspcamp resume NAME` continues a campaign that had started)",

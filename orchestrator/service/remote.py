@@ -19,7 +19,7 @@ from collections.abc import Callable, Iterator, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from orchestrator.errors import GraspcampError
+from orchestrator.errors import GraspcampError, RuntimeFailure
 
 if TYPE_CHECKING:
     import httpx
@@ -117,7 +117,7 @@ class Client:
             raise self._unreachable(e) from e
 
     def _unreachable(self, e: Exception) -> GraspcampError:
-        return GraspcampError(
+        return RuntimeFailure(
             f"cannot reach the graspcamp server at {self.server}: {e}",
             hint="check --server / $GRASPCAMP_SERVER and that `graspcamp serve` is running",
         )
@@ -137,7 +137,9 @@ def _raise_for_status(response: httpx.Response) -> None:
         401: f"the server refused the API token: check ${TOKEN_ENV} or the config file",
         403: "this needs an admin token",
     }
-    raise GraspcampError(f"server: {detail or response.reason_phrase}", hint=hints.get(response.status_code, ""))
+    # A refusal (4xx) is about what was asked: bad input. A 5xx is the server failing.
+    error = RuntimeFailure if response.status_code >= 500 else GraspcampError
+    raise error(f"server: {detail or response.reason_phrase}", hint=hints.get(response.status_code, ""))
 
 
 def _parse_sse(lines: Iterator[str]) -> Iterator[tuple[str, Any]]:

@@ -125,8 +125,8 @@ def test_train_command_runs_once_then_reuses(
     assert mtimes == {p.name: p.stat().st_mtime_ns for p in (graspcamp_home / "artifacts").glob("*.bin")}
 
     with pytest.raises(SystemExit):
-        main(["artifacts", "list", "--campaign", "cli-train", "--json"])
-    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+        main(["artifacts", "list", "--campaign", "cli-train", "--format", "json"])
+    rows = json.loads(capsys.readouterr().out)
     assert {r["key"] for r in rows} == {i.key for i in infos}
     with pytest.raises(SystemExit):
         main(["artifacts", "list"])

@@ -157,6 +157,6 @@ def test_a_local_ray_that_times_out_starting_is_one_clear_line(
     monkeypatch.setattr(ray, "is_initialized", lambda: False)
     monkeypatch.setattr(ray, "init", slow_start)
     spec = write_spec(tmp_path / "t.yaml", name="slowray", trials=1)
-    assert cli("run", str(spec), "-q", "--no-report") == 2
+    assert cli("run", str(spec), "-q", "--no-report") == 1  # a runtime failure, not bad input
     err = capsys.readouterr().err
     assert "the local Ray did not start" in err and "Traceback" not in err

@@ -107,8 +107,9 @@ def _create(store: Any, name: str, specs: list[TrialSpec]) -> None:
     store.create_campaign(name, spec_hash="h", spec_yaml=f"name: {name}\n", trials=specs, retries=0)
 
 
-def run_bounded(store: Any, name: str, limit_s: float = 60.0) -> Any:
-    """run_campaign, stopped at once after ``limit_s`` so a broken station cannot hang the suite."""
+def run_bounded(store: Any, name: str, limit_s: float = 240.0) -> Any:
+    """run_campaign, stopped at once after ``limit_s`` so a broken station cannot hang the suite
+    (generous: a loaded 2-core machine runs these trials several times slower)."""
     from orchestrator.run.scheduler import StopSignal, run_campaign
 
     stop = StopSignal()
