@@ -24,12 +24,14 @@ run: $(STAMP)
 test: $(STAMP) browser
 	$(BIN)/python -m pytest -q
 
-# The web view's browser tests drive Debian's chromium (no driver, no download of a
-# browser build). Installed when we are root and it is missing; otherwise they skip.
+# The web view's browser tests drive Debian's chromium through Selenium and Debian's
+# chromium-driver (no browser build is downloaded). Installed when we are root and they
+# are missing; otherwise the tests skip, naming this command.
 browser:
-	@command -v chromium >/dev/null 2>&1 || { [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && \
-		{ apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium >/dev/null; }; } || \
-		echo "chromium is not installed: the browser tests will skip (apt-get install chromium)"
+	@{ command -v chromium && command -v chromedriver; } >/dev/null 2>&1 || \
+		{ [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && { apt-get update -qq && \
+		DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium chromium-driver >/dev/null; }; } || \
+		echo "chromium and chromium-driver are not installed: the browser tests will skip (apt-get install -y chromium chromium-driver)"
 
 lint: $(STAMP)
 	$(BIN)/ruff check orchestrator workers results tests bench

@@ -182,7 +182,8 @@ def station_ready(name: str) -> tuple[bool, str]:
 
 
 def stations_overview() -> list[dict[str, Any]]:
-    """Every station with a running agent (needs Ray): driver, options, node, readiness, operator."""
+    """Every station with a running agent (needs Ray): driver, options, node, readiness, operator,
+    and what the operator is asked now (``asking``, see ``OperatorDesk.ping``)."""
     import ray
 
     from workers.stations.desk import NAMESPACE, desk_actor_name
@@ -204,7 +205,8 @@ def stations_overview() -> list[dict[str, Any]]:
             desk = ray.get_actor(desk_actor_name(name), namespace=NAMESPACE)
             info: Any = ray.get(desk.ping.remote(), timeout=READY_TIMEOUT_S)
             row["operator"] = info.get("operator") or "(attached)"
+            row["asking"] = info.get("asking")  # the trial waiting for the operator
         except Exception:  # no console attached, or it is leaving
-            row["operator"] = None
+            row["operator"], row["asking"] = None, None
         rows.append(row)
     return rows

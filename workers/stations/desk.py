@@ -99,11 +99,15 @@ class OperatorDesk:
         self._estop: set[str] = set()  # keys whose run the operator stopped (until it ends)
 
     def ping(self) -> dict[str, Any]:
-        """Who is attached and how many requests wait (``station_ready`` calls this)."""
+        """Who is attached, how many requests wait and the oldest of them, ``asking``
+        (``{"kind": "reset" | "score", "key", "campaign", "asked_at"}`` or None)."""
         with self._cond:
+            oldest = self._requests[self._queue[0]] if self._queue else None
+            asking = {k: oldest.get(k) for k in ("kind", "key", "campaign", "asked_at")} if oldest else None
             return {
                 "station": self.station, "operator": self.operator, "attached_at": self.attached_at,
                 "pending": len(self._queue), "closed": self._closed, "running": self._running,
+                "asking": asking,
             }  # fmt: skip
 
     # ----------------------------------------------------------- trial side
@@ -113,7 +117,7 @@ class OperatorDesk:
             if self._closed:
                 return 0
             rid = next(self._ids)
-            self._requests[rid] = {**request, "id": rid}
+            self._requests[rid] = {**request, "id": rid, "asked_at": time.time()}
             self._queue.append(rid)
             self._cond.notify_all()
             return rid

@@ -5,7 +5,8 @@
     GET /campaigns/{name}/cells          the report's live figures, without files or plots
     GET /campaigns/{name}/facets         the values each trial filter can take
     GET /campaigns/{name}/training       training jobs and learning curves (see .training)
-    GET /stations                        station agents, readiness, operators, waiting trials
+    GET /stations                        station agents, readiness, operators, the trial each
+                                         operator is asked about, campaigns waiting and why
 
 Each needs a token; a campaign another user owns answers 404, as in the service.
 """
@@ -19,6 +20,7 @@ from fastapi.concurrency import run_in_threadpool
 
 from orchestrator.service.server import ENDED, Auth, Service, Svc
 from orchestrator.service.web.training import MAX_POINTS, training_jobs
+from orchestrator.store.schema import CampaignRecord
 
 
 def campaign_cells(svc: Service, name: str) -> dict[str, Any]:
@@ -76,8 +78,10 @@ def station_trials(svc: Service, visible: list[str]) -> dict[str, dict[str, Any]
     return out
 
 
-def stations(svc: Service, visible: list[str]) -> dict[str, Any]:
-    """The agents the cluster runs, merged with the stations visible campaigns wait for."""
+def stations(svc: Service, visible: list[CampaignRecord]) -> dict[str, Any]:
+    """The agents the cluster runs, merged with what the visible unfinished campaigns
+    ask of stations: their trials there, and why a campaign waits for one (``waiting``,
+    the per-station reasons its scheduler publishes)."""
     from orchestrator.run.cluster import nodes
     from workers.stations import stations_overview
 
@@ -89,15 +93,26 @@ def stations(svc: Service, visible: list[str]) -> dict[str, Any]:
             agent["node"] = where.get(agent.get("node_id", ""), agent.get("node_id"))
     except Exception as e:  # Ray unreachable for a moment: say so, still list the waits
         agents, error = [], f"cannot list the station agents: {type(e).__name__}: {e}"
-    waits = station_trials(svc, visible)
-    rows = {a["station"]: {**a, "running": [], "pending": 0} for a in agents}
-    for name, wait in waits.items():
-        row = rows.setdefault(name, {
-            "station": name, "ready": False, "operator": None,
+    names = {r.name for r in visible}
+    rows = {a["station"]: {**a, "running": [], "pending": 0, "waiting": []} for a in agents}
+
+    def row(name: str) -> dict[str, Any]:
+        return rows.setdefault(name, {
+            "station": name, "ready": False, "operator": None, "asking": None,
+            "running": [], "pending": 0, "waiting": [],
             "reason": f"no agent runs for station {name!r}: run `graspcamp worker start "
                       f"--station {name} --driver ID` on its machine",
         })  # fmt: skip
-        row.update(wait)
+
+    for name, wait in station_trials(svc, sorted(names)).items():
+        row(name).update(wait)
+    for record in visible:
+        for wait in record.waiting:
+            row(wait["station"])["waiting"].append({"campaign": record.name, "reason": wait["reason"]})
+    for entry in rows.values():  # another user's trial is not this token's to see
+        asking = entry.get("asking")
+        if asking and asking.get("campaign") not in names:
+            entry["asking"] = {"kind": asking.get("kind"), "hidden": True}
     return {"stations": [rows[n] for n in sorted(rows)], "error": error}
 
 
@@ -134,10 +149,7 @@ def api_router() -> APIRouter:
 
     @router.get("/stations")
     async def station_list(svc: Svc, user: Auth) -> dict[str, Any]:
-        visible = [
-            r.name for r in svc.store.campaigns()
-            if user.may_see(r.owner) and r.state not in ENDED
-        ]  # fmt: skip
+        visible = [r for r in svc.store.campaigns() if user.may_see(r.owner) and r.state not in ENDED]
         # stations_overview waits on Ray actors (seconds at worst): not on the event loop.
         return await run_in_threadpool(stations, svc, visible)
 

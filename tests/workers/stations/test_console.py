@@ -153,3 +153,19 @@ def test_parse_score_accepts_fractions(text: str, value: float) -> None:
 @pytest.mark.parametrize("text", ["", "x", "-0.5", "4.01", "nan", "inf"])
 def test_parse_score_rejects(text: str) -> None:
     assert parse_score(text) is None
+
+
+def test_ping_names_the_oldest_request_the_operator_is_asked() -> None:
+    """What the web view's stations page shows as the trial waiting for the operator."""
+    from workers.stations.desk import OperatorDesk
+
+    desk = OperatorDesk("desk", "ana")  # the class itself: no actor needed to read its state
+    assert desk.ping()["asking"] is None
+    before = time.time()
+    first = desk.submit({"kind": "reset", "key": "k1", "campaign": "lab", "object": "tangerine"})
+    desk.submit({"kind": "score", "key": "k2", "campaign": "lab"})
+    asking = desk.ping()["asking"]
+    assert {k: asking[k] for k in ("kind", "key", "campaign")} == {"kind": "reset", "key": "k1", "campaign": "lab"}
+    assert before <= asking["asked_at"] <= time.time() and desk.ping()["pending"] == 2
+    assert desk.answer(first, {"confirmed": True}) is None
+    assert desk.ping()["asking"]["key"] == "k2"

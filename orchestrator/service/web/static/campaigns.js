@@ -18,7 +18,7 @@ export function sortCampaigns(campaigns) {
 export function why(c, queue) {
   if (c.note) return c.note;
   if (c.state === "queued") {
-    const where = c.position ? `position ${c.position} in the queue` : "queued";
+    const where = c.position ? `position ${c.position} in the lab's queue` : "queued";
     return queue && queue.running >= queue.slots
       ? `${where}: waiting for a free slot (${queue.running} of ${queue.slots} running)`
       : `${where}: starting`;

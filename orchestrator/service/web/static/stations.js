@@ -1,15 +1,39 @@
-// The lab's stations: driver, readiness, the attending operator, the trials waiting there.
+// The lab's stations: driver, readiness, the attending operator and the trial they are
+// asked about, the trials at the station, and the campaigns that wait for it and why.
 
 import { api } from "./api.js";
 import { h, replace, table, when } from "./dom.js";
 
 const POLL_MS = 3000;
+const ASKS = { reset: "place the object and confirm the reset", score: "score the finished run" };
+
+function trialLink(campaign, key) {
+  return h("a", { href: `#/campaigns/${encodeURIComponent(campaign)}/trials/${encodeURIComponent(key)}`, class: "mono" }, key.slice(0, 12));
+}
+
+function asking(s) {
+  if (!s.operator) return h("span", { class: "empty" }, "no operator attached");
+  const a = s.asking;
+  if (!a) return h("span", { class: "empty" }, "nothing: waiting for a trial");
+  const what = ASKS[a.kind] || a.kind;
+  if (a.hidden) return `to ${what} (a trial of a campaign you may not see)`;
+  return h("div", { class: "asking" }, h("strong", {}, `to ${what}`), h("br"),
+    trialLink(a.campaign, a.key), ` · ${a.campaign}${a.asked_at ? ` · since ${when(a.asked_at)}` : ""}`);
+}
+
+function waiting(s) {
+  if (!s.waiting.length) return "–";
+  return s.waiting.map((w) => h("div", { class: "wait" },
+    h("a", { href: `#/campaigns/${encodeURIComponent(w.campaign)}` }, w.campaign), ": ", h("span", { class: "why" }, w.reason)));
+}
 
 export async function renderStations(root, _params, ctx) {
   const controller = new AbortController();
   const banner = h("div", {});
   const body = h("div", {}, h("p", { class: "empty" }, "loading…"));
-  replace(root, h("h1", {}, "Stations"), banner, body);
+  replace(root, h("h1", {}, "Stations"),
+    h("p", { class: "status" }, "Physical robots that run station trials, with what their operator is asked now and the campaigns waiting for them."),
+    banner, body);
 
   async function load() {
     try {
@@ -18,21 +42,24 @@ export async function renderStations(root, _params, ctx) {
       const rows = data.stations.map((s) => {
         const options = Object.entries(s.options || {}).map(([k, v]) => `${k}=${v}`).join(" ");
         const running = (s.running || []).map((t) => h("div", {},
-          h("a", { href: `#/campaigns/${encodeURIComponent(t.campaign)}/trials/${encodeURIComponent(t.key)}`, class: "mono" }, t.key.slice(0, 12)),
-          ` ${t.object} · ${t.campaign}${t.started_at ? ` · since ${when(t.started_at)}` : ""}`));
+          trialLink(t.campaign, t.key), ` ${t.object} · ${t.campaign}${t.started_at ? ` · since ${when(t.started_at)}` : ""}`));
         return {
-          attrs: { "data-station": s.station },
+          attrs: { "data-station": s.station, "data-ready": s.ready ? "yes" : "no" },
           cells: [
-            h("strong", {}, s.station), s.driver ? `${s.driver}${options ? ` (${options})` : ""}` : "–", s.node || "–",
-            h("span", { class: s.ready ? "badge state-done" : "badge state-stopped" }, s.ready ? "ready" : "not ready"),
-            s.ready ? "" : (s.error || s.reason || ""), s.operator || "none attached",
-            running.length ? running : "–", String(s.pending || 0),
+            h("strong", {}, s.station),
+            s.driver ? [s.driver, options ? h("div", { class: "options" }, options) : null] : "–",
+            s.node || "–",
+            [h("span", { class: s.ready ? "badge state-done" : "badge state-stopped" }, s.ready ? "ready" : "not ready"),
+              s.ready ? null : h("div", { class: "why" }, s.error || s.reason || "")],
+            s.operator || "none attached", asking(s),
+            running.length ? running : "–", waiting(s), String(s.pending || 0),
           ],
         };
       });
-      replace(body, table(["station", "driver", "node", "readiness", "why not", "operator", "trial at the station", "trials queued for it"], rows,
-        { numeric: [7], id: "stations",
-          empty: "No station agent runs and no campaign of yours waits for a station. A robot joins with `graspcamp worker start --head HOST:PORT --station NAME --driver ID`; its operator attends it with `graspcamp station attach NAME`." }));
+      replace(body, table(["station", "driver", "node", "readiness", "operator", "operator is asked", "trial at the station",
+        "campaigns waiting for it", "trials queued for it"], rows,
+      { numeric: [8], id: "stations",
+        empty: "No station agent runs and no campaign of yours waits for a station. A robot joins with `graspcamp worker start --head HOST:PORT --station NAME --driver ID`; its operator attends it with `graspcamp station attach NAME`." }));
     } catch (e) {
       if (!controller.signal.aborted) ctx.error(e);
     }

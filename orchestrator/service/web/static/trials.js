@@ -106,7 +106,7 @@ export async function renderTrial(root, { name, key }, ctx) {
   const file = `${t.key}.mcap`;
   const mcap = t.mcap_path
     ? [h("p", {}, h("button", { type: "button", id: "mcap", onclick: () => download(`${path}/mcap`, file).catch(ctx.error) }, `Download ${file}`)),
-      h("p", { class: "hint" }, "Open it in Foxglove (desktop app or its web app): Open local file…, pick ", h("code", {}, file),
+      h("p", { class: "hint", id: "mcap-hint" }, "Open it in Foxglove (desktop app or its web app): Open local file…, pick ", h("code", {}, file),
         " (or drop it on the window). Wrist and object poses are on foxglove.FrameTransforms, the table, produce and hand on a foxglove.SceneUpdate; "
         + "taxels, motor positions and commands, contact forces, phase events and the outcome have channels of their own. On the head node, ",
         h("code", {}, `graspcamp trial path ${t.key.slice(0, 12)}`), " prints the file's path.")]
