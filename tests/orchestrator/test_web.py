@@ -176,6 +176,8 @@ def test_stations_show_driver_readiness_operator_and_the_trials_waiting(server: 
             {"campaign": "web-arm", "key": first, "object": "navel_orange", "started_at": None}
         ]
         assert alices["pending"] == 7
+        # Held in the queue, the campaign has published no wait, and nothing asks the operator.
+        assert alices["waiting"] == [] and alices["asking"] is None
         bobs = wait_for(lambda: row("bob"), 30, "the station as bob sees it")
         assert bobs["running"] == [] and bobs["pending"] == 0  # the station, not alice's trials
 

@@ -236,6 +236,51 @@ def test_cancel_a_campaign_and_other_users_see_none_of_it(
                 assert c.post(f"/campaigns/{name}/cancel").status_code == 200
 
 
+TRAINED_BY_RL = """\
+name: web-rl
+seed: 5
+backend: "null"
+objects: [navel_orange]
+policies:
+  toy:
+    type: test-rl-v1
+    train:
+      objects: [navel_orange]
+      params: {total_timesteps: 1000, checkpoint_every: 100, slice_s: 0.5}
+  calm: {type: noop-v1}
+blocks:
+  - name: main
+    policies: [toy, calm]
+    trials: 2
+"""
+
+
+def test_a_training_job_s_learning_curve_grows_on_the_page(
+    server: Lab, browser: Chromium, shots: Path, quickstart_done: str
+) -> None:
+    """The RL job (test-rl-v1, a session that logs a point per slice) records its curve
+    through the real job machinery; the page draws it as it grows."""
+    server.submit("alice", TRAINED_BY_RL)
+    sign_in(browser, server, server.tokens["alice"])
+    browser.wait("document.getElementById('campaigns')", "the campaign list")
+    browser.hash("#/campaigns/web-rl")
+    points = "(document.querySelector('#curves svg polyline')?.getAttribute('points') || '').split(' ').filter(Boolean).length"
+    seen: set[int] = set()
+
+    def finished() -> bool:
+        seen.add(int(browser.evaluate(points)))
+        return browser.text("h1 .badge") == "done"
+
+    wait_for(finished, 120, "the RL campaign done", every_s=0.1)
+    browser.wait(f"{points} === 10", "the whole curve: a point per 100 of 1000 steps")
+    assert len(seen - {0, 10}) >= 1, seen  # drawn while it grew, not only at the end
+    charts = browser.evaluate("[...document.querySelectorAll('#curves svg.chart')].map(s => s.getAttribute('aria-label'))")
+    assert charts == ["mean_return against training steps", "success_rate against training steps"]
+    row = browser.text("#training tbody tr")
+    assert row.startswith("rl\ttoy\ttest-rl-v1") and "1,000 / 1,000" in row and "done" in row
+    browser.screenshot(shots / "campaign-training.png")
+
+
 class AttendingIO:
     """An operator who is there but answers nothing: each prompt stays open until the
     request is withdrawn or ``leave`` is set (then the console detaches)."""
@@ -287,7 +332,7 @@ def test_stations_show_who_waits_for_them_and_the_trial_the_operator_is_asked_ab
 
         io = AttendingIO()
         console = ConsoleThread(TEST_STATION, [], io=io)  # type: ignore[arg-type]
-        browser.wait(f"document.querySelector('{row}')?.innerText.includes('to place the object')",
+        browser.wait(f"document.querySelector('{row}')?.innerText.includes('place the object')",
                      "the operator asked to reset for the first trial", timeout_s=60)  # fmt: skip
         cells = browser.evaluate(f"[...document.querySelector('{row}').cells].map(c => c.innerText)")
         with Store(server.home / "graspcamp.sqlite") as store:
@@ -295,6 +340,9 @@ def test_stations_show_who_waits_for_them_and_the_trial_the_operator_is_asked_ab
         assert cells[3] == "ready" and cells[4] == "ana" and cells[7] == "–"
         assert running["key"][:12] in cells[5] and "web-arm" in cells[5] and cells[6].startswith(running["key"][:12])
         browser.screenshot(shots / "stations.png")
+        # Bob sees the station busy, not which trial of alice's it is busy with.
+        (bobs,) = [r for r in server.get("bob", "/stations")["stations"] if r["station"] == TEST_STATION]
+        assert bobs["asking"] == {"kind": "reset", "hidden": True} and bobs["running"] == bobs["waiting"] == []
         browser.click(f"{row} .asking a")
         browser.wait("document.getElementById('trial-facts')", "the waiting trial's page")
         assert running["key"] in browser.text("h1")

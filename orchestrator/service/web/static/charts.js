@@ -21,11 +21,14 @@ function ticks(lo, hi, count = 5) {
   return out;
 }
 
-function label(v) {
-  const a = Math.abs(v);
-  if (a >= 1e6) return `${(v / 1e6).toPrecision(3)}M`;
-  if (a >= 1e3) return `${(v / 1e3).toPrecision(3)}k`;
-  return a >= 10 || v === 0 ? String(Math.round(v * 100) / 100) : v.toPrecision(2);
+// Tick labels with as many decimals as the tick step needs, so one axis reads "0.20 0.40 … 1.00".
+function labeller(values) {
+  const step = values.length > 1 ? Math.abs(values[1] - values[0]) : Math.abs(values[0]) || 1;
+  const big = Math.max(...values.map(Math.abs));
+  if (big >= 1e6) return (v) => v === 0 ? "0" : `${(v / 1e6).toFixed(Math.max(0, -Math.floor(Math.log10(step / 1e6))))}M`;
+  if (big >= 1e4) return (v) => v === 0 ? "0" : `${(v / 1e3).toFixed(Math.max(0, -Math.floor(Math.log10(step / 1e3))))}k`;
+  const decimals = Math.max(0, -Math.floor(Math.log10(step)));
+  return (v) => v.toFixed(decimals);
 }
 
 // The metrics present in any job's curve, in first-seen order.
@@ -39,7 +42,7 @@ export function curveMetrics(jobs) {
 
 // One chart: metric against step, a polyline per job that has it.
 export function lineChart(metric, jobs, { width = 520, height = 240 } = {}) {
-  const pad = { left: 52, right: 12, top: 24, bottom: 34 };
+  const pad = { left: 52, right: 22, top: 28, bottom: 34 }; // right: room for the last step label
   const series = jobs
     .map((job, i) => ({ job, color: PALETTE[i % PALETTE.length],
       points: (job.curve || []).filter((r) => typeof r[metric] === "number" && typeof r.step === "number").map((r) => [r.step, r[metric]]) }))
@@ -54,12 +57,16 @@ export function lineChart(metric, jobs, { width = 520, height = 240 } = {}) {
   if (y1 === y0) { y0 -= 0.5; y1 += 0.5; }
   const X = (v) => pad.left + ((v - x0) / (x1 - x0)) * (width - pad.left - pad.right);
   const Y = (v) => height - pad.bottom - ((v - y0) / (y1 - y0)) * (height - pad.top - pad.bottom);
-  for (const t of ticks(y0, y1)) {
+  const yTicks = ticks(y0, y1);
+  const yLabel = labeller(yTicks);
+  for (const t of yTicks) {
     svg.append(s("line", { x1: pad.left, x2: width - pad.right, y1: Y(t), y2: Y(t), class: "grid" }));
-    svg.append(s("text", { x: pad.left - 6, y: Y(t) + 4, class: "tick", "text-anchor": "end" }, label(t)));
+    svg.append(s("text", { x: pad.left - 6, y: Y(t) + 4, class: "tick", "text-anchor": "end" }, yLabel(t)));
   }
-  for (const t of ticks(x0, x1)) {
-    svg.append(s("text", { x: X(t), y: height - pad.bottom + 16, class: "tick", "text-anchor": "middle" }, label(t)));
+  const xTicks = ticks(x0, x1);
+  const xLabel = labeller(xTicks);
+  for (const t of xTicks) {
+    svg.append(s("text", { x: X(t), y: height - pad.bottom + 16, class: "tick", "text-anchor": "middle" }, xLabel(t)));
   }
   svg.append(s("text", { x: (pad.left + width - pad.right) / 2, y: height - 4, class: "tick", "text-anchor": "middle" }, "steps"));
   for (const { job, color, points } of series) {

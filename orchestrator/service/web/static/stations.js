@@ -2,10 +2,10 @@
 // asked about, the trials at the station, and the campaigns that wait for it and why.
 
 import { api } from "./api.js";
-import { h, replace, table, when } from "./dom.js";
+import { duration, h, replace, table, when } from "./dom.js";
 
 const POLL_MS = 3000;
-const ASKS = { reset: "place the object and confirm the reset", score: "score the finished run" };
+const ASKS = { reset: "place the object, confirm the reset", score: "score the finished run" };
 
 function trialLink(campaign, key) {
   return h("a", { href: `#/campaigns/${encodeURIComponent(campaign)}/trials/${encodeURIComponent(key)}`, class: "mono" }, key.slice(0, 12));
@@ -16,9 +16,9 @@ function asking(s) {
   const a = s.asking;
   if (!a) return h("span", { class: "empty" }, "nothing: waiting for a trial");
   const what = ASKS[a.kind] || a.kind;
-  if (a.hidden) return `to ${what} (a trial of a campaign you may not see)`;
-  return h("div", { class: "asking" }, h("strong", {}, `to ${what}`), h("br"),
-    trialLink(a.campaign, a.key), ` · ${a.campaign}${a.asked_at ? ` · since ${when(a.asked_at)}` : ""}`);
+  if (a.hidden) return `${what} (a trial of a campaign you may not see)`;
+  const since = a.asked_at ? ` · for ${duration(Date.now() / 1000 - a.asked_at)}` : "";
+  return h("div", { class: "asking" }, h("strong", {}, what), h("br"), trialLink(a.campaign, a.key), ` · ${a.campaign}${since}`);
 }
 
 function waiting(s) {
@@ -56,8 +56,8 @@ export async function renderStations(root, _params, ctx) {
           ],
         };
       });
-      replace(body, table(["station", "driver", "node", "readiness", "operator", "operator is asked", "trial at the station",
-        "campaigns waiting for it", "trials queued for it"], rows,
+      replace(body, table(["station", "driver", "node", "readiness", "operator", "operator is asked to", "trial running there",
+        "campaigns waiting", "queued trials"], rows,
       { numeric: [8], id: "stations",
         empty: "No station agent runs and no campaign of yours waits for a station. A robot joins with `graspcamp worker start --head HOST:PORT --station NAME --driver ID`; its operator attends it with `graspcamp station attach NAME`." }));
     } catch (e) {

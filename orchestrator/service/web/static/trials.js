@@ -15,6 +15,24 @@ function hashFor(name, query) {
   return `#/campaigns/${encodeURIComponent(name)}/trials${q.size ? `?${q}` : ""}`;
 }
 
+const COLUMNS = [
+  { name: "#", numeric: true, cell: (_t, n) => String(n) },
+  { name: "key", cell: (t, _n, name) => h("a", { href: `#/campaigns/${encodeURIComponent(name)}/trials/${encodeURIComponent(t.key)}`, class: "mono" }, t.key.slice(0, 12)) },
+  { name: "block", facet: "block", cell: (t) => t.block || "–" },
+  { name: "policy", cell: (t) => t.policy },
+  { name: "trained on", facet: "trained_on", cell: (t) => t.trained_on || "–" },
+  { name: "object", cell: (t) => t.object },
+  { name: "condition", facet: "condition", cell: (t) => t.condition },
+  { name: "seed", numeric: true, cell: (t) => h("span", { class: "mono seed" }, String(t.seed ?? "–")) },
+  { name: "state", cell: (t) => badge(t.state) },
+  { name: "success", cell: (t) => success(t.success) },
+  { name: "prehensile", numeric: true, cell: (t) => num(t.prehensile_score, 1) },
+  { name: "quality", numeric: true, cell: (t) => num(t.quality_score, 1) },
+  { name: "peak force N", numeric: true, cell: (t) => num(t.peak_force_n, 1) },
+  { name: "attempts", numeric: true, cell: (t) => String(t.attempts) },
+  { name: "error", cell: (t) => (t.error ? h("span", { class: "errors", title: t.error }, t.error.split("\n")[0].slice(0, 80)) : "") },
+];
+
 function success(v) {
   if (v === null || v === undefined) return "–";
   return h("span", { class: v ? "yes" : "no" }, v ? "yes" : "no");
@@ -50,18 +68,15 @@ export async function renderTrials(root, { name, query }, ctx) {
     const params = new URLSearchParams({ offset, limit: PAGE });
     for (const f of FILTERS) if (chosen[f]) params.set(f, chosen[f]);
     const page = await api(`${path}/trials?${params}`, { signal });
+    // Block, trained-on and condition columns only where the campaign has more than one
+    // value of them: a column of identical dashes only pushes the scores off the screen.
+    const columns = COLUMNS.filter((c) => !c.facet || (facets[c.facet] || []).length > 1);
     const rows = page.trials.map((t, i) => ({
       attrs: { "data-key": t.key, "data-state": t.state },
-      cells: [
-        String(offset + i + 1),
-        h("a", { href: `#/campaigns/${encodeURIComponent(name)}/trials/${encodeURIComponent(t.key)}`, class: "mono" }, t.key.slice(0, 12)),
-        t.block || "–", t.policy, t.trained_on || "–", t.object, t.condition, String(t.seed ?? "–"), badge(t.state),
-        success(t.success), num(t.prehensile_score, 1), num(t.quality_score, 1), num(t.peak_force_n, 1), String(t.attempts),
-        t.error ? h("span", { class: "errors", title: t.error }, t.error.split("\n")[0].slice(0, 80)) : "",
-      ],
+      cells: columns.map((c) => c.cell(t, offset + i + 1, name)),
     }));
-    replace(body, table(["#", "key", "block", "policy", "trained on", "object", "condition", "seed", "state", "success", "prehensile", "quality", "peak force N", "attempts", "error"],
-      rows, { numeric: [0, 7, 10, 11, 12, 13], id: "trials", empty: "No trial matches these filters." }));
+    replace(body, table(columns.map((c) => c.name), rows,
+      { numeric: columns.flatMap((c, i) => (c.numeric ? [i] : [])), id: "trials", empty: "No trial matches these filters." }));
     const last = Math.min(page.total, offset + page.trials.length);
     replace(pager, `${page.total ? offset + 1 : 0}–${last} of ${page.total} trials `,
       offset > 0 ? h("a", { href: hashFor(name, { ...chosen, offset: Math.max(0, offset - PAGE) }) }, "← previous") : null, " ",
