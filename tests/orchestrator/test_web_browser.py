@@ -329,6 +329,10 @@ def test_stations_show_who_waits_for_them_and_the_trial_the_operator_is_asked_ab
         assert cells[1].startswith("tcp-v1\nport=") and cells[3].startswith("not ready\nno operator attached")
         assert cells[4] == "none attached" and cells[8] == "4"
         browser.screenshot(shots / "stations-waiting.png")
+        browser.hash("#/campaigns")  # the list says why it does not move, too
+        browser.wait("document.querySelector('tr[data-campaign=\"web-arm\"] .why')?.innerText"
+                     f".startsWith('station {TEST_STATION}: no operator attached')", "the campaign's reason in the list")  # fmt: skip
+        browser.hash("#/stations")
 
         io = AttendingIO()
         console = ConsoleThread(TEST_STATION, [], io=io)  # type: ignore[arg-type]
