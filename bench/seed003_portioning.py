@@ -6,9 +6,10 @@
    MuJoCo steps/s), and the projected cost of the full campaign from them.
 2. Training: ``sac-portion-v1`` with and without augmentation, ``--grasps`` env steps
    each, in two processes, through ``workers.training.sb3.learn`` (LocalSession).
-3. Evaluation: the trials of ``campaigns/seed003_spaghetti.yaml`` (trial counts cut to
-   ``--eval`` per cell) through ``workers.trial.run_trial``: the same code path and the
-   same seeded scenes as a campaign run; the random policy on the same scenes.
+3. Evaluation: the trials of ``campaigns/seed003_spaghetti.yaml`` (each trial cut from
+   100 grasps in a row to ``--eval``, the generalization trials to half that) through
+   ``workers.trial.run_trial``: the same code path and the same seeded trays as a
+   campaign run; the random policy on the same trays.
 4. Report: the paper's table beside ours, a histogram, the paired |error| tests
    (``results.portioning``), written as JSON and Markdown under ``--out``.
 """
@@ -32,9 +33,9 @@ def measure_cost(grasps: int, seed: int = 0) -> dict[str, float]:
     import numpy as np
 
     from workers.sim.portioning.env import PortioningEnv
-    from workers.sim.portioning.scene import TIMESTEP_S
 
     env = PortioningEnv("spaghetti")
+    dt = env.scene.physics.timestep_s
     t0, c0 = time.perf_counter(), time.process_time()
     env.reset(seed=seed)
     pile_s, pile_cpu = time.perf_counter() - t0, time.process_time() - c0
@@ -52,8 +53,8 @@ def measure_cost(grasps: int, seed: int = 0) -> dict[str, float]:
     # CPU seconds do not depend on how many others share the cores; wall seconds do.
     return {
         "grasps": grasps, "wall_s_per_grasp": wall / grasps, "cpu_s_per_grasp": cpu / grasps,
-        "sim_s_per_grasp": sim / grasps, "mujoco_steps_per_cpu_s": sim / TIMESTEP_S / cpu,
-        "mujoco_steps_per_s": sim / TIMESTEP_S / wall, "pile_wall_s": pile_s, "pile_cpu_s": pile_cpu,
+        "sim_s_per_grasp": sim / grasps, "mujoco_steps_per_cpu_s": sim / dt / cpu,
+        "mujoco_steps_per_s": sim / dt / wall, "pile_wall_s": pile_s, "pile_cpu_s": pile_cpu,
         "random_mean_g": float(np.mean(weights)), "random_sd_g": float(np.std(weights, ddof=1)),
     }
 
@@ -83,6 +84,51 @@ def lumping_check(grasps: int, seed: int = 0) -> dict[str, Any]:
     return out
 
 
+def physics_check(physics: str, first: int, fresh: int, run: int, seed: int = 0) -> list[dict[str, Any]]:
+    """Grasps under one ``physics`` (``legacy`` or ``cheap``): the same actions on the same seeds.
+
+    ``fresh`` grasps from fresh piles of seeds ``1000 + first ...`` (the grasped
+    weight of a scene), then ``run`` grasps in a row from the pile of seed 999 (what
+    the shortened drop does to the next grasps). Each record: kind, index, weight,
+    CPU seconds of the grasp (with its drop) and of the pile.
+    """
+    import numpy as np
+
+    from workers.sim.portioning.env import PortioningEnv
+
+    env = PortioningEnv("spaghetti", physics=physics)
+    actions = np.random.default_rng(seed).uniform(-1, 1, (first + fresh + 100 + run, 4))
+    out = []
+    for i in range(first, first + fresh):
+        c0 = time.process_time()
+        env.reset(seed=1000 + i, options={"new_pile": True})
+        c1 = time.process_time()
+        w = env.step(actions[i])[4]["grasped_g"]
+        out.append({"kind": "fresh", "i": i, "w": w, "pile_cpu": c1 - c0, "grasp_cpu": time.process_time() - c1})
+    if run:
+        env.reset(seed=999, options={"new_pile": True})
+        for k in range(run):
+            c0 = time.process_time()
+            w = env.step(actions[100 + k])[4]["grasped_g"]
+            out.append({"kind": "run", "i": k, "w": w, "grasp_cpu": time.process_time() - c0})
+    return out
+
+
+def compare_weights(before: list[float], after: list[float]) -> dict[str, float]:
+    """Do two samples of grasped weights differ? Means (Welch), spreads (Brown-Forsythe), shape (KS)."""
+    import numpy as np
+    from scipy.stats import ks_2samp, levene, ttest_ind
+
+    return {
+        "n_before": len(before), "n_after": len(after),
+        "mean_before": float(np.mean(before)), "sd_before": float(np.std(before, ddof=1)),
+        "mean_after": float(np.mean(after)), "sd_after": float(np.std(after, ddof=1)),
+        "welch_p": float(ttest_ind(before, after, equal_var=False).pvalue),
+        "brown_forsythe_p": float(levene(before, after, center="median").pvalue),
+        "ks_p": float(ks_2samp(before, after).pvalue),
+    }
+
+
 def train(name: str, augmentation: bool, grasps: int, update_every: int, seed: int) -> dict[str, Any]:
     """Train one SAC model with a LocalSession; returns its artifact and curve."""
     from workers.policies.sac_portion import sac_portion
@@ -106,16 +152,18 @@ def _params(augmentation: bool) -> dict[str, Any]:
     return {"augmentation": augmentation, "target_weight_g": 50.0, "sigma_g": 5.0, "tolerance_g": 5.0}
 
 
-def evaluation_specs(trials: int) -> list[Any]:
-    """The full campaign's trials with every block's count cut to ``trials`` (same scenes)."""
+def evaluation_specs(grasps: int) -> list[Any]:
+    """The full campaign's trials with each trial cut to ``grasps`` in a row (same trays)."""
     import yaml
 
     from orchestrator.campaign.expand import expand
     from orchestrator.campaign.spec import load_text
 
     doc = yaml.safe_load(FULL.read_text())
+    doc["sim"]["grasps_per_trial"] = grasps
     for block in doc["blocks"]:
-        block["trials"] = trials if block["name"] == "evaluation" else max(trials // 2, 1)
+        if block["name"] != "evaluation":
+            block["conditions"]["cartesian"]["grasps_per_trial"] = [max(grasps // 2, 1)]
     return list(expand(load_text(yaml.safe_dump(doc), str(FULL))).trials)
 
 
@@ -129,7 +177,8 @@ def run_batch(specs: list[Any], artifacts: dict[str, bytes]) -> list[dict[str, A
         rows.append({
             "policy": spec.policy, "object": spec.object, "block": spec.block, "seed": spec.seed,
             "condition": dict(spec.condition), "status": res.status, "error": res.error,
-            "grasped_weight_g": extras.get("grasped_weight_g"), "success": bool(res.outcome and res.outcome.success),
+            "grasped_weight_g": extras.get("grasped_weight_g"), "grasped_weights_g": extras.get("grasped_weights_g"),
+            "success": bool(res.outcome and res.outcome.success),
             "wall_s": res.wall_s,
         })
     return rows
@@ -139,17 +188,33 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--grasps", type=int, default=300, help="training env steps (grasps) per model")
     ap.add_argument("--update-every", type=int, default=20)
-    ap.add_argument("--eval", type=int, default=10, help="evaluation trials per trial set")
+    ap.add_argument("--eval", type=int, default=10, help="grasps in a row per evaluation trial (paper: 100)")
     ap.add_argument("--cost-grasps", type=int, default=10)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--out", default="bench/out/seed003")
     ap.add_argument("--lumping", type=int, default=0, help="also compare N random grasps at 2x the bundles")
+    ap.add_argument("--physics-check", type=int, default=0, metavar="N",
+                    help="only compare legacy vs cheap physics: N fresh-pile grasps and N/2 in a row, then exit")
     ap.add_argument("--trained", help="a folder with sac_augmented.zip and sac_baseline.zip: skip training")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
+    if args.physics_check:
+        n = args.physics_check
+        jobs = [(ph, 0, n // 2, 0) for ph in ("legacy", "cheap")] + [(ph, n // 2, n - n // 2, n // 2)
+                                                                     for ph in ("legacy", "cheap")]
+        with ProcessPoolExecutor(max_workers=args.workers) as pool:
+            parts = list(pool.map(physics_check, *zip(*jobs, strict=True)))
+        by = {ph: [r for (p, *_), part in zip(jobs, parts, strict=True) if p == ph for r in part]
+              for ph in ("legacy", "cheap")}
+        summary = {kind: compare_weights([r["w"] for r in by["legacy"] if r["kind"] == kind],
+                                         [r["w"] for r in by["cheap"] if r["kind"] == kind]) for kind in ("fresh", "run")}
+        summary["cpu_s_per_grasp"] = {ph: sum(r["grasp_cpu"] for r in rs) / len(rs) for ph, rs in by.items()}
+        (out / "physics_check.json").write_text(json.dumps({"summary": summary, "grasps": by}, indent=1))
+        print(json.dumps(summary, indent=1))
+        return
     cost = measure_cost(args.cost_grasps, args.seed)
     print("cost", json.dumps(cost), flush=True)
     if args.lumping:
@@ -203,8 +268,9 @@ def report(rows: list[dict[str, Any]], cost: dict[str, float], trained: list[dic
              paired_error_test(evaluation, "sac_baseline", "random", 50.0)]
     md = markdown_report(table, hist, edges, tests, beside_reference(table, reference))
     # Projected cost of the full campaign from the measured per-grasp figures.
-    full_eval_trials = 3 * 2 * 100 + 2 * 3 * 50
-    per_trial = eval_wall * args.workers / max(len(rows), 1)
+    full_eval_grasps = 3 * 2 * 100 + 2 * 3 * 50
+    done_grasps = sum(len(r["grasped_weights_g"] or ()) for r in rows)
+    per_grasp = eval_wall * args.workers / max(done_grasps, 1)
     train_per_grasp = sum(t["wall_s"] for t in trained) / (2 * args.grasps)
     train_cpu_per_grasp = sum(t.get("cpu_s", float("nan")) for t in trained) / (2 * args.grasps)
     mean_episode = _mean_episode_length(trained)
@@ -214,14 +280,14 @@ def report(rows: list[dict[str, Any]], cost: dict[str, float], trained: list[dic
         "train_cpu_s_per_grasp_incl_sac": train_cpu_per_grasp,
         "full_training_wall_hours_here": 2 * 5000 * mean_episode * train_per_grasp / 3600,
         "full_training_cpu_hours": 2 * 5000 * mean_episode * train_cpu_per_grasp / 3600,
-        "full_evaluation_cpu_hours_at_cost_figure": full_eval_trials * (cost["cpu_s_per_grasp"] + cost["pile_cpu_s"])
-                                                                        / 3600,
-        "eval_wall_s_per_trial": per_trial,
-        "full_evaluation_core_hours": full_eval_trials * per_trial / 3600,
+        "full_evaluation_cpu_hours_at_cost_figure": (full_eval_grasps * cost["cpu_s_per_grasp"]
+                                                     + 12 * cost["pile_cpu_s"]) / 3600,
+        "eval_wall_s_per_grasp": per_grasp,
+        "full_evaluation_core_hours": full_eval_grasps * per_grasp / 3600,
     }
     errors = [r for r in rows if r["status"] != "done"]
     text = (f"# Seed 003 portioning, reduced run\n\nTraining: {args.grasps} grasps per model "
-            f"(update every {args.update_every}); evaluation: {args.eval} trials per trial set.\n\n"
+            f"(update every {args.update_every}); evaluation: trials of {args.eval} grasps in a row.\n\n"
             f"Cost (random actions): {json.dumps(cost)}\n\nProjection: {json.dumps(projection)}\n\n"
             f"Errored trials: {len(errors)}\n\n" + md
             + "\nLearning curves (step, metrics):\n\n"

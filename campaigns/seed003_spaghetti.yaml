@@ -3,7 +3,9 @@
 # paper's scale: SAC with and without data augmentation, each trained for 5000
 # episodes to grasp 50 g of boiled spaghetti (Sec. 5.2), evaluated in two trials
 # of 100 grasps (Table 3); the augmented model then grasps champon, udon and soba,
-# 50 grasps each (Table 4). A random policy on the same scenes is the floor that
+# 50 grasps each (Table 4). A trial is that many grasps in a row from one seeded
+# tray (sim.grasps_per_trial; each portion is dropped back, as the paper's robot
+# does), its weights a list in the outcome, one record per grasp in the report. A random policy on the same scenes is the floor that
 # shows learning is real. Scene: workers/sim/portioning (a tray of lumped strand
 # bundles on a scale, a ray-cast depth view); policy: workers/policies/sac_portion.py.
 # The paper's numbers: seed003_spaghetti.reference.json beside this file.
@@ -36,7 +38,7 @@ blocks:
     description: Table 3, each model in two trials of 100 grasps; the random floor on the same scenes.
     policies: [sac_augmented, sac_baseline, random]
     objects: [spaghetti]
-    trials: 100
+    trials: 1                # one trial = sim.grasps_per_trial (100) grasps in a row
     conditions:
       cartesian:
         trial_set: [1, 2]    # "each trained model was tested over two trials"
@@ -44,7 +46,10 @@ blocks:
     description: Table 4, the augmented model on other noodles, 50 grasps each.
     policies: [sac_augmented, random]
     objects: [udon, champon, soba]
-    trials: 50
+    trials: 1
+    conditions:
+      cartesian:
+        grasps_per_trial: [50]
 
 # A grasp within 5 g of the target counts (an estimate: the paper gives no
 # tolerance); the report's main figures are the weights themselves.
@@ -57,5 +62,7 @@ analysis:
   comparisons:
     - {a: sac_augmented, b: sac_baseline, test: mcnemar, pair_by: cell, blocks: [evaluation]}
     - {a: sac_augmented, b: random, test: mcnemar, pair_by: cell, blocks: [evaluation]}
+
+sim: {grasps_per_trial: 100}
 
 logging: {enabled: true}

@@ -1,7 +1,8 @@
 # Seed 003 at a budget that runs on two cores in minutes (full scale:
 # seed003_spaghetti.yaml). Same scene, policies, reward and blocks; training is
 # cut from 5000 episodes to 40 (at most 120 grasps, ~2 CPU-minutes per model) and
-# evaluation from 2 x 100 grasps to 2 x 8 (72 trials, ~2 CPU-minutes); on a
+# evaluation from two trials of 100 grasps in a row to two trials of 5 (the
+# generalization trials from 50 grasps to 3); on a
 # machine shared by many, wall time is CPU time times the load. This shows the
 # machinery end to end, not the paper's findings: at this budget SAC has not
 # learnt the 50 g portion (BENCHMARKS.md, seed 003).
@@ -29,14 +30,17 @@ blocks:
   - name: evaluation
     policies: [sac_augmented, sac_baseline, random]
     objects: [spaghetti]
-    trials: 8
+    trials: 1
     conditions:
       cartesian:
         trial_set: [1, 2]
   - name: generalization
     policies: [sac_augmented, random]
     objects: [udon, champon, soba]
-    trials: 4
+    trials: 1
+    conditions:
+      cartesian:
+        grasps_per_trial: [3]
 
 success:
   min_prehensile: 0.0
@@ -46,5 +50,7 @@ success:
 analysis:
   comparisons:
     - {a: sac_augmented, b: sac_baseline, test: mcnemar, pair_by: cell, blocks: [evaluation]}
+
+sim: {grasps_per_trial: 5}
 
 logging: {enabled: true}

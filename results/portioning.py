@@ -5,6 +5,14 @@ Pure analysis of trial records: each record is a mapping with at least
 ``condition`` (a mapping; ``trial_set`` groups the paper's trials). Records
 without a grasped weight (errored trials) are skipped.
 
+A trial of several grasps in a row (the paper's evaluation trial: 100 grasps from
+one tray) carries its weights as a list, ``grasped_weights_g`` (in the record or
+its ``extras``); :func:`grasp_records` expands it into one record per grasp with
+its index ``grasp``, and every function below works on those: the statistics are
+over grasps, and two policies pair grasp by grasp (same seeded tray, same grasp
+index; after the first grasp the two trays differ by what each policy took, so a
+pair is "the k-th grasp from the same starting tray").
+
 - :func:`weight_table`: per (policy, object, trial_set) the mean grasped weight,
   its sample standard deviation and the percent error |mean - target| / target
   (the paper's Table 3 / Table 4 columns).
@@ -17,7 +25,7 @@ without a grasped weight (errored trials) are skipped.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -60,6 +68,20 @@ def _condition(record: Any) -> dict[str, str]:
     return dict(part.split("=", 1) for part in str(cond).split(",") if "=" in part)
 
 
+def grasp_records(records: Iterable[Any]) -> Iterator[Any]:
+    """One record per grasp: a multi-grasp trial's ``grasped_weights_g`` expanded, others as they are."""
+    for r in records:
+        weights = _get(r, "grasped_weights_g")
+        if weights is None:
+            weights = (_get(r, "extras") or {}).get("grasped_weights_g")
+        if weights is None or _get(r, "state") not in (None, "done"):
+            yield r
+            continue
+        for k, w in enumerate(weights):
+            yield {"policy": _get(r, "policy"), "object": _get(r, "object"), "condition": _condition(r),
+                   "seed": _get(r, "seed"), "grasp": k, "grasped_weight_g": float(w)}
+
+
 def _trial_set(record: Any) -> str:
     return _condition(record).get("trial_set", "all")
 
@@ -69,7 +91,7 @@ def weight_table(
 ) -> list[WeightRow]:
     """Mean, sample SD and percent error of the grasped weight per group, in first-seen order."""
     groups: dict[tuple[str, str, str], list[float]] = {}
-    for r in records:
+    for r in grasp_records(records):
         w = _weight(r)
         if w is None:
             continue
@@ -90,7 +112,7 @@ def weight_histogram(
 ) -> dict[str, list[int]]:
     """Counts of grasped weights per policy in the bins ``[edges[i], edges[i+1])`` (last bin closed)."""
     out: dict[str, list[int]] = {}
-    for r in records:
+    for r in grasp_records(records):
         w = _weight(r)
         if w is None:
             continue
@@ -105,7 +127,7 @@ def weight_histogram(
 
 @dataclass(frozen=True, slots=True)
 class PairedErrorTest:
-    """Wilcoxon signed-rank test of |w - target|, a vs b, paired by scene."""
+    """Wilcoxon signed-rank test of |w - target|, a vs b, paired by scene (and grasp index)."""
 
     a: str
     b: str
@@ -119,16 +141,16 @@ class PairedErrorTest:
 def paired_error_test(
     records: Iterable[Any], a: str, b: str, target_g: float, *, object: str | None = None
 ) -> PairedErrorTest:
-    """Pair a's and b's trials on the same scene (object, condition, seed) and test |error|."""
+    """Pair a's and b's grasps on the same scene (object, condition, seed, grasp index) and test |error|."""
     from scipy.stats import wilcoxon
 
     errors: dict[str, dict[tuple[Any, ...], float]] = {a: {}, b: {}}
-    for r in records:
+    for r in grasp_records(records):
         policy = str(_get(r, "policy"))
         w = _weight(r)
         if policy not in errors or w is None or (object is not None and _get(r, "object") != object):
             continue
-        scene = (str(_get(r, "object")), tuple(sorted(_condition(r).items())), _get(r, "seed"))
+        scene = (str(_get(r, "object")), tuple(sorted(_condition(r).items())), _get(r, "seed"), _get(r, "grasp") or 0)
         errors[policy][scene] = abs(w - target_g)
     shared = sorted(set(errors[a]) & set(errors[b]))
     ea = [errors[a][s] for s in shared]
@@ -224,6 +246,7 @@ __all__ = [
     "WeightRow",
     "beside_reference",
     "campaign_section",
+    "grasp_records",
     "markdown_report",
     "paired_error_test",
     "weight_histogram",

@@ -368,6 +368,9 @@ class Sim(_Model):
     """Reach radius of reach_lift (default: twice the object's radius)."""
     plan: dict[str, Any] | None = None
     """Options of the nominal prehensile move (workers.sim.plan.PlanOptions fields)."""
+    grasps_per_trial: Annotated[int, Strict(), Field(ge=1, le=10_000)] | None = None
+    """Grasps in a row per trial from one tray (seed 003's portioning: the paper's
+    evaluation trial is 100 grasps); other backends ignore it."""
 
     def to_trial(self) -> dict[str, Any]:
         return self.model_dump(mode="json", exclude_none=True)

@@ -1,7 +1,7 @@
 """Seed 003's reduced campaign end to end: expand, train both SAC models, run trials, report weights.
 
-The budget is cut further (2 episodes, a 14-bundle tray, one trial per cell of two
-blocks) so the test checks the machinery, not learning: the job trains through
+The budget is cut further (2 episodes, a 14-bundle tray, trials of 2 grasps in a
+row) so the test checks the machinery, not learning: the job trains through
 sb3.learn, the trained artifact acts in the tray scene, the grasped weight comes
 from the scale, and results.portioning tables it beside the paper.
 """
@@ -17,6 +17,7 @@ import yaml
 from orchestrator.campaign.expand import expand
 from orchestrator.campaign.spec import load_text
 from results.portioning import beside_reference, paired_error_test, weight_table
+from workers.mcap_log import iter_messages
 from workers.trial import run_training_job, run_trial
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -32,8 +33,10 @@ def test_reduced_campaign_trains_evaluates_and_reports() -> None:
         if "train" in entry:
             entry["train"]["params"] = {"episodes": 2, "update_every": 2, "learning_starts": 1,
                                         "batch_size": 2, "checkpoint_every": 2}
+    assert doc["sim"]["grasps_per_trial"] == 5  # the reduced campaign's trial: 5 grasps in a row
+    doc["sim"]["grasps_per_trial"] = 2
     for block in doc["blocks"]:
-        block["trials"] = 1
+        assert block["trials"] == 1
     plan = expand(load_text(yaml.safe_dump(doc), str(REDUCED)))
     assert len(plan.jobs) == 2  # one RL job per SAC model, none for the random floor
     artifacts = {job.key: run_training_job(job, {}) for job in plan.jobs}
@@ -43,13 +46,19 @@ def test_reduced_campaign_trains_evaluates_and_reports() -> None:
     for spec in specs:
         result = run_trial(spec, artifacts.get(spec.training_key) if spec.training_key else None)
         assert result.status == "done", result.traceback
+        weights = result.outcome.extras["grasped_weights_g"]
+        assert len(weights) == (2 if spec.block == "evaluation" else 3)
+        assert result.outcome.extras["grasped_weight_g"] == pytest.approx(sum(weights) / len(weights), abs=1e-3)
+        logged = [m for m in iter_messages(result.mcap, topics=["/events"]) if m.data["name"] == "weighed_after"]
+        assert [round(m.data["data"]["grasped_g"], 3) for m in logged] == weights  # every grasp in the MCAP
         records.append({"policy": spec.policy, "object": spec.object, "seed": spec.seed,
                         "condition": dict(spec.condition), **result.outcome.extras})
     # Common random numbers: the three policies met the same tray on trial set 1.
     assert len({r["seed"] for r in records if r["object"] == "spaghetti"}) == 1
     rows = weight_table([r for r in records if r["object"] == "spaghetti"], 50.0, 5.0)
     assert {r.policy for r in rows} == {"sac_augmented", "sac_baseline", "random"}
+    assert {r.n for r in rows} == {2}  # one row per trial, over its grasps
     reference = json.loads((ROOT / "campaigns" / "seed003_spaghetti.reference.json").read_text())
     side = beside_reference(rows, reference)
     assert side[0]["ours"] is not None and side[0]["ours"].policy == "sac_augmented"
-    assert paired_error_test(records, "sac_augmented", "random", 50.0, object="spaghetti").pairs == 1
+    assert paired_error_test(records, "sac_augmented", "random", 50.0, object="spaghetti").pairs == 2

@@ -86,3 +86,26 @@ def test_campaign_report_gains_a_grasped_weight_section_from_trial_records() -> 
     assert "sac_augmented vs sac_baseline: 3 pairs" in md
     plain = [TrialRecord(key="x", policy="p", object="o", success=True, prehensile_score=4.0, quality_score=4.0)]
     assert "Grasped weight" not in render_markdown(build_report("c", plain))
+
+
+def test_a_trial_of_grasps_in_a_row_counts_each_grasp_and_pairs_them_by_index() -> None:
+    from results.portioning import grasp_records
+    from results.records import TrialRecord
+
+    aug = [48.0, 51.0, 55.0, 47.5, 50.5]
+    base = [30.0, 70.0, 44.0, 61.0, 20.0]
+    recs = [TrialRecord(key=p, policy=p, object="spaghetti", condition="trial_set=1", seed=7, success=True,
+                        prehensile_score=4.0, quality_score=4.0, grasped_weight_g=float(np.mean(ws)),
+                        extras={"grasped_weight_g": float(np.mean(ws)), "grasped_weights_g": ws,
+                                "weight_error_g": float(np.mean(ws)) - 50.0})
+            for p, ws in (("sac_augmented", aug), ("sac_baseline", base))]
+    expanded = list(grasp_records(recs))
+    assert [r["grasp"] for r in expanded] == [0, 1, 2, 3, 4] * 2
+    rows = weight_table(recs, 50.0, 5.0)
+    assert rows[0].n == 5 and rows[0].mean_g == pytest.approx(np.mean(aug))
+    assert rows[0].sd_g == pytest.approx(np.std(aug, ddof=1))  # the sample SD over the trial's grasps
+    assert rows[1].percent_error == pytest.approx(abs(np.mean(base) - 50.0) / 50.0 * 100.0)
+    assert sum(weight_histogram(recs, [0, 45, 55, 200])["sac_augmented"]) == 5
+    test = paired_error_test(recs, "sac_augmented", "sac_baseline", 50.0)
+    expected = wilcoxon([abs(w - 50) for w in aug], [abs(w - 50) for w in base])
+    assert test.pairs == 5 and test.p_value == pytest.approx(expected.pvalue)

@@ -10,7 +10,7 @@ Policy params (the campaign's ``params``):
     target_weight_g (50): mu of the reward. sigma_g (5): its allowable error.
     tolerance_g (5): |w - mu| that ends an episode. reward_scale (1): c of Eq. 7.
     scene (mapping): PortioningEnv's ``bundles``, ``tray_load_g``, ``max_grasps``,
-        ``replenish_every`` (defaults in ``SCENE_DEFAULTS``).
+        ``replenish_every``, ``physics`` (defaults in ``SCENE_DEFAULTS``).
 
 Training params (the campaign's ``train.params``):
     episodes (5000): the paper's budget; training stops at the first checkpoint after
@@ -37,7 +37,7 @@ from workers.errors import WorkerError
 from workers.training.rl import Checkpoint, RLJob, TrainingSession
 
 PARAM_KEYS = frozenset({"augmentation", "target_weight_g", "sigma_g", "tolerance_g", "reward_scale", "scene"})
-SCENE_KEYS = frozenset({"bundles", "tray_load_g", "max_grasps", "replenish_every"})
+SCENE_KEYS = frozenset({"bundles", "tray_load_g", "max_grasps", "replenish_every", "physics"})
 LOOP_KEYS = frozenset({"episodes", "update_every"})
 SAC_DEFAULTS: Mapping[str, Any] = {
     # A grasp's outcome barely depends on the ones before it (the tray is refilled

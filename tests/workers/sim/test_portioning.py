@@ -86,3 +86,32 @@ def test_augmentation_changes_what_the_agent_sees_not_the_scene() -> None:
     b, _ = aug.reset(seed=9)
     assert plain.scene.last_weight_g == pytest.approx(aug.scene.last_weight_g)
     assert not np.array_equal(a["image"], b["image"]) and a["weights"][1] != b["weights"][1]
+
+
+def test_a_cached_pile_continues_exactly_as_a_resettled_one() -> None:
+    from workers.sim.portioning.env import PortioningEnv
+
+    action = np.array([0.2, -0.1, 0.5, 0.3])
+    fresh = PortioningEnv("spaghetti", **SMALL)
+    cached = PortioningEnv("spaghetti", **SMALL)
+    cached.reset(seed=11, options={"new_pile": True})
+    cached.step(-action)  # disturb the pile; the seeded reset must bring back the settled one
+    a, _ = fresh.reset(seed=11, options={"new_pile": True})
+    b, _ = cached.reset(seed=11, options={"new_pile": True})
+    assert 11 in cached._piles and np.array_equal(a["image"], b["image"])
+    for _ in range(2):  # the grasp and the drop after it (drawn from the restored generator)
+        wa = fresh.step(action)[4]["grasped_g"]
+        wb = cached.step(action)[4]["grasped_g"]
+        assert wa == wb
+    assert np.array_equal(fresh.scene.data.qpos, cached.scene.data.qpos)
+
+
+def test_the_legacy_physics_is_still_there_and_unknown_ones_are_refused() -> None:
+    from workers.sim.portioning.env import PortioningEnv
+    from workers.sim.portioning.scene import LEGACY
+
+    env = PortioningEnv("spaghetti", physics="legacy", **SMALL)
+    assert env.scene.physics == LEGACY and env.scene.model.opt.iterations == LEGACY.iterations
+    with pytest.raises(WorkerError, match="physics='fast'") as e:
+        PortioningEnv("spaghetti", physics="fast", **SMALL)
+    assert "legacy" in e.value.hint

@@ -40,8 +40,10 @@ from gymnasium import spaces
 from workers.errors import PhysicsError, WorkerError
 from workers.sim.portioning.noodles import bundle_for
 from workers.sim.portioning.scene import (
+    CHEAP,
     IMAGE_HW,
     INSERT_MAX_M,
+    LEGACY,
     MAX_HEIGHT_M,
     MAX_WEIGHT_G,
     WIDTH_RANGE_M,
@@ -54,8 +56,12 @@ REFILL_BELOW = 0.7
 """A fresh pile at the next reset once the tray holds less than this share of its load
 (strands left on the walls or the table, as a worker would top the tray up)."""
 SCENE_DEFAULTS: Mapping[str, Any] = {
-    "bundles": 44, "tray_load_g": 300.0, "max_grasps": 5, "replenish_every": 1000,
+    "bundles": 44, "tray_load_g": 300.0, "max_grasps": 5, "replenish_every": 1000, "physics": "cheap",
 }
+PHYSICS = {"cheap": CHEAP, "legacy": LEGACY}
+PILE_CACHE_SIZE = 64
+"""Settled piles kept per env, by seed: every policy of a campaign meets the same
+seeded piles, and settling one costs about as much as a grasp."""
 
 
 class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
@@ -70,6 +76,8 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         bundles / tray_load_g: the tray's fill (see workers.sim.portioning.noodles).
         max_grasps: attempts per episode before truncation.
         replenish_every: grasps between fresh piles.
+        physics: ``cheap`` (default) or ``legacy`` (the first build's solver budget and
+            phase durations; see :class:`workers.sim.portioning.scene.Physics`).
         augmentation: augment the observations (training).
         recover_physics: on a physics failure (MuJoCo's bad-qacc reset) start a fresh
             pile and truncate the episode instead of raising (training: one bad step
@@ -92,6 +100,7 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         replenish_every: int = int(SCENE_DEFAULTS["replenish_every"]),
         augmentation: bool = False,
         recover_physics: bool = False,
+        physics: str = str(SCENE_DEFAULTS["physics"]),
     ) -> None:
         if not (0 < target_g < MAX_WEIGHT_G) or sigma_g <= 0 or tolerance_g <= 0 or max_grasps < 1:
             raise WorkerError(
@@ -110,7 +119,10 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.augmentation = bool(augmentation)
         self.recover_physics = bool(recover_physics)
         self.physics_errors = 0
-        self.scene = PortioningScene(bundle_for(noodle, tray_load_g, bundles), bundles)
+        if physics not in PHYSICS:
+            raise WorkerError(f"portioning env: physics={physics!r}", hint="one of: " + ", ".join(PHYSICS))
+        self.scene = PortioningScene(bundle_for(noodle, tray_load_g, bundles), bundles, PHYSICS[physics])
+        self._piles: dict[int, tuple[np.ndarray, Mapping[str, Any]]] = {}
         rows, cols = IMAGE_HW
         self.observation_space = spaces.Dict({  # type: ignore[assignment]
             "image": spaces.Box(0, 255, (2, rows, cols), dtype=np.uint8),
@@ -135,7 +147,7 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         options = options or {}
         depleted = self.scene.last_weight_g < REFILL_BELOW * self.tray_load_g
         if not self._has_pile or options.get("new_pile") or depleted or self._grasps_on_pile >= self.replenish_every:
-            self.scene.new_pile(self.np_random)
+            self._fresh_pile(seed)
             self._grasps_on_pile = 0
             self._has_pile = True
         self._episode_grasps = 0
@@ -181,6 +193,24 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         return self._observe(), reward, success, truncated, info
 
     # ------------------------------------------------------------------ pieces
+
+    def _fresh_pile(self, seed: int | None) -> None:
+        """A new settled pile; for a seeded reset, the cached one of that seed if there is one.
+
+        The cache holds the scene's full integration state and the env's random
+        generator as they were after settling, so a cached pile continues exactly as
+        a re-settled one would (tests/workers/sim/test_portioning.py checks it).
+        """
+        cached = self._piles.get(seed) if seed is not None else None
+        if cached is not None:
+            self.scene.restore(cached[0])
+            self.np_random.bit_generator.state = cached[1]
+            return
+        self.scene.new_pile(self.np_random)
+        if seed is not None:
+            self._piles[seed] = (self.scene.snapshot(), self.np_random.bit_generator.state)
+            while len(self._piles) > PILE_CACHE_SIZE:
+                del self._piles[next(iter(self._piles))]
 
     def reward(self, grasped_g: float) -> float:
         """Eq. 7: the Gaussian of the grasped weight around the target, scaled by c."""

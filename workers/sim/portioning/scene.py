@@ -64,6 +64,41 @@ FREE_DAMPING = 1.0e-3
 what keeps the thin capsules' spin stable at the 4 ms step."""
 DROP_DELTA_M = 0.025
 DROP_HISTORY = 8
+STATE = mujoco.mjtState.mjSTATE_INTEGRATION
+
+
+@dataclass(frozen=True, slots=True)
+class Physics:
+    """Solver budget and the durations of a grasp's phases (what a grasp costs).
+
+    ``LEGACY`` is the first build (0.93 CPU s a grasp); ``CHEAP``, the default,
+    spends fewer CG iterations (the solver never met its 1e-6 tolerance in 30
+    anyway) and shortens the transits after the weight is read (carry, release,
+    settle) and the scale's averaging windows. BENCHMARKS.md (seed 003) has the
+    measured check that the grasped-weight statistics do not change.
+    """
+
+    timestep_s: float = TIMESTEP_S
+    iterations: int = 20
+    ls_iterations: int = 6
+    weigh_iterations: int = 30
+    """CG iterations while the scale is read: contact forces of an unconverged solve
+    misweigh the pile (10 iterations read a settled 100 g pile as ~107 g)."""
+    weigh_before_s: float = 0.04
+    hold_s: float = 0.06
+    weigh_after_s: float = 0.06
+    carry_speed: float = 1.0
+    open_s: float = 0.1
+    slow_rise_m: float = 0.03
+    slow_rise_speed: float = 0.3
+    settle_s: float = 0.12
+    settle_read_s: float = 0.02
+
+
+CHEAP = Physics()
+LEGACY = Physics(iterations=30, ls_iterations=8, weigh_iterations=30, weigh_before_s=0.06, hold_s=0.08, weigh_after_s=0.08,
+                 carry_speed=0.6, open_s=0.15, slow_rise_m=0.04, slow_rise_speed=0.2, settle_s=0.2,
+                 settle_read_s=0.04)
 
 
 @dataclass(frozen=True, slots=True)
@@ -88,7 +123,7 @@ class GraspResult:
     sim_time_s: float
 
 
-def _scene_xml(bundle: Bundle, count: int) -> str:
+def _scene_xml(bundle: Bundle, count: int, physics: Physics) -> str:
     hx, hy = TRAY_HALF_XY
     t = 0.008
     wall = WALL_HEIGHT_M / 2
@@ -114,8 +149,8 @@ def _scene_xml(bundle: Bundle, count: int) -> str:
     fx, fy, fz = FINGER_HALF
     return f"""
 <mujoco model="portioning tray">
-  <option timestep="{TIMESTEP_S}" integrator="implicitfast" cone="pyramidal" solver="CG"
-          iterations="30" ls_iterations="8" tolerance="1e-6"/>
+  <option timestep="{physics.timestep_s}" integrator="implicitfast" cone="pyramidal" solver="CG"
+          iterations="{physics.iterations}" ls_iterations="{physics.ls_iterations}" tolerance="1e-6"/>
   <default>
     <geom solref="0.01 1" solimp="0.9 0.95 0.001"/>
     <default class="noodle">
@@ -171,12 +206,14 @@ class PortioningScene:
     Args:
         bundle: the bundle the tray is filled with.
         count: how many bundles.
+        physics: solver budget and phase durations.
     """
 
-    def __init__(self, bundle: Bundle, count: int) -> None:
+    def __init__(self, bundle: Bundle, count: int, physics: Physics = CHEAP) -> None:
         self.bundle = bundle
         self.count = count
-        self.model = mujoco.MjModel.from_xml_string(_scene_xml(bundle, count))
+        self.physics = physics
+        self.model = mujoco.MjModel.from_xml_string(_scene_xml(bundle, count, physics))
         self.data = mujoco.MjData(self.model)
         m = self.model
         self._tray = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "tray")
@@ -266,6 +303,26 @@ class PortioningScene:
         m.dof_damping[self._free_dofs] = FREE_DAMPING
         self._run(settle_s * 0.4)
         self._read_scale(0.04)
+        # Kinematics of the settled state (what the depth view sees), as restore() has it.
+        mujoco.mj_forward(m, d)
+
+    def snapshot(self) -> np.ndarray:
+        """The full integration state (with the scale's last reading and the drop history)."""
+        state = np.empty(mujoco.mj_stateSize(self.model, STATE), dtype=np.float64)
+        mujoco.mj_getState(self.model, self.data, state, STATE)
+        drops = np.full(2 * DROP_HISTORY, np.nan)
+        drops[: 2 * len(self._drops)] = np.ravel(self._drops)
+        return np.concatenate([state, [self.last_weight_g], drops])
+
+    def restore(self, snapshot: np.ndarray) -> None:
+        """Return to a :meth:`snapshot` (positions, velocities, warm start, controls)."""
+        n = mujoco.mj_stateSize(self.model, STATE)
+        mujoco.mj_resetData(self.model, self.data)
+        mujoco.mj_setState(self.model, self.data, snapshot[:n], STATE)
+        mujoco.mj_forward(self.model, self.data)
+        self.last_weight_g = float(snapshot[n])
+        drops = snapshot[n + 1 :]
+        self._drops = [(float(x), float(y)) for x, y in drops.reshape(-1, 2) if not np.isnan(x)]
 
     # ------------------------------------------------------------------ sensing
 
@@ -279,11 +336,16 @@ class PortioningScene:
 
     def _read_scale(self, seconds: float) -> float:
         """Step for ``seconds`` and return the scale's mean reading over them (a settled scale)."""
-        n = max(round(seconds / TIMESTEP_S), 1)
+        n = max(round(seconds / self.physics.timestep_s), 1)
         total = 0.0
-        for _ in range(n):
-            self._step()
-            total += self.scale_g()
+        opt = self.model.opt
+        opt.iterations = self.physics.weigh_iterations
+        try:
+            for _ in range(n):
+                self._step()
+                total += self.scale_g()
+        finally:
+            opt.iterations = self.physics.iterations
         self.last_weight_g = total / n
         return self.last_weight_g
 
@@ -324,7 +386,8 @@ class PortioningScene:
         """Grasp at (x, y), tips ``insert_m`` below ``surface_m``, opened to ``width_m``."""
         d = self.data
         t0 = self.sim_time_s
-        before = self._read_scale(0.06)
+        ph = self.physics
+        before = self._read_scale(ph.weigh_before_s)
         width = float(np.clip(width_m, *WIDTH_RANGE_M))
         half = width / 2 - 0.003
         tip_z = max(surface_m - insert_m, 0.003)
@@ -336,12 +399,12 @@ class PortioningScene:
         self._move_to((x, y, tip_z), speed=0.4)
         self._close(CLOSE_S)
         self._move_to((x, y, tip_z + LIFT_M), speed=LIFT_SPEED)
-        self._run(0.08)  # let the portion stop swinging before it is weighed
-        after = self._read_scale(0.08)
+        self._run(ph.hold_s)  # let the portion stop swinging before it is weighed
+        after = self._read_scale(ph.weigh_after_s)
         grasped = float(np.clip(abs(before - after), 0.0, MAX_WEIGHT_G))
         return GraspResult(before, after, grasped, x, y, float(tip_z), width, self.sim_time_s - t0)
 
-    def drop(self, rng: np.random.Generator, settle_s: float = 0.2) -> tuple[float, float]:
+    def drop(self, rng: np.random.Generator) -> tuple[float, float]:
         """Carry what is held to a random drop pose over the tray, release it, let it settle."""
         hx, hy = TRAY_HALF_XY
         for _ in range(50):
@@ -350,14 +413,15 @@ class PortioningScene:
                 break
         self._drops.append(p)
         del self._drops[:-DROP_HISTORY]
+        ph = self.physics
         z = float(self.data.mocap_pos[0][2])
-        self._move_to((p[0], p[1], z), speed=0.6)
-        self._open(0.15)
+        self._move_to((p[0], p[1], z), speed=ph.carry_speed)
+        self._open(ph.open_s)
         # Rise slowly first: strands draped over the hooks slide off instead of flying.
-        self._move_to((p[0], p[1], z + 0.04), speed=0.2)
+        self._move_to((p[0], p[1], z + ph.slow_rise_m), speed=ph.slow_rise_speed)
         self._move_to((p[0], p[1], 0.3), speed=2.0)
-        self._run(settle_s)
-        self._read_scale(0.04)
+        self._run(ph.settle_s)
+        self._read_scale(ph.settle_read_s)
         return p
 
     # ------------------------------------------------------------------ internals
@@ -371,7 +435,7 @@ class PortioningScene:
 
     def _close(self, seconds: float) -> None:
         start = float(self.data.ctrl[0])
-        n = max(round(seconds / TIMESTEP_S), 1)
+        n = max(round(seconds / self.physics.timestep_s), 1)
         for i in range(n):
             self._set_fingers(start * (1 - (i + 1) / n))
             self._step()
@@ -379,7 +443,7 @@ class PortioningScene:
     def _open(self, seconds: float) -> None:
         """Open to the release travel gradually: a snap open flings strands out of the tray."""
         start = float(self.data.ctrl[0])
-        n = max(round(seconds / TIMESTEP_S), 1)
+        n = max(round(seconds / self.physics.timestep_s), 1)
         for i in range(n):
             self._set_fingers(start + (RELEASE_HALF_M - start) * (i + 1) / n)
             self._step()
@@ -388,21 +452,21 @@ class PortioningScene:
         d = self.data
         start = d.mocap_pos[0].copy()
         goal = np.asarray(target, dtype=np.float64)
-        n = max(int(np.ceil(np.linalg.norm(goal - start) / (speed * TIMESTEP_S))), 1)
+        n = max(int(np.ceil(np.linalg.norm(goal - start) / (speed * self.physics.timestep_s))), 1)
         for i in range(n):
             d.mocap_pos[0] = start + (goal - start) * (i + 1) / n
             self._step()
 
     def _run(self, seconds: float) -> None:
-        for _ in range(max(round(seconds / TIMESTEP_S), 1)):
+        for _ in range(max(round(seconds / self.physics.timestep_s), 1)):
             self._step()
 
     def _step(self) -> None:
         m, d = self.model, self.data
         mujoco.mj_step(m, d)
-        self.sim_time_s += TIMESTEP_S
+        self.sim_time_s += self.physics.timestep_s
         if d.warning[mujoco.mjtWarning.mjWARN_BADQACC].number:
             raise PhysicsError("portioning scene: MuJoCo reset the simulation (bad qacc)")
 
 
-__all__ = ["IMAGE_HW", "MAX_WEIGHT_G", "TRAY_HALF_XY", "GraspResult", "PortioningScene"]
+__all__ = ["CHEAP", "IMAGE_HW", "LEGACY", "MAX_WEIGHT_G", "TRAY_HALF_XY", "GraspResult", "Physics", "PortioningScene"]
