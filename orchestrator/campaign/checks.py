@@ -1,4 +1,4 @@
-"""Cross-reference rules of a campaign spec, run whenever a ``CampaignSpec`` is built.
+"""Cross-reference rules of a campaign spec, run whenever a ``CampaignFields`` is built.
 
 Field types and ranges are pydantic's job; these are the rules that need the
 whole spec or the registries: object ids in ``workers.sim.catalog``, policy
@@ -13,12 +13,11 @@ together. References are checked first; the rules that resolve the plan
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from typing import TYPE_CHECKING, Any
-
-from orchestrator.campaign.conditions import combinations, membership, value_key
-from orchestrator.campaign.errors import SpecError, SpecIssue, did_you_mean, issue
-from orchestrator.campaign.expand import Plan
+from orchestrator.campaign.condition_checks import check_conditions, listed_twice
+from orchestrator.campaign.conditions import combinations, membership
+from orchestrator.campaign.errors import SpecError, SpecIssue, issue, unknown
+from orchestrator.campaign.models import Block, CampaignFields
+from orchestrator.campaign.plan import Plan
 from orchestrator.campaign.rl_spec import check as rl_training_issues
 from orchestrator.campaign.sweeps import check as sweep_issues
 from orchestrator.campaign.sweeps import resolve as resolve_sweeps
@@ -27,14 +26,11 @@ from workers.policies import POLICIES
 from workers.sim import catalog
 from workers.trial import BACKENDS
 
-if TYPE_CHECKING:
-    from orchestrator.campaign.spec import Block, CampaignSpec
-
 MAX_TRIALS = 5_000_000
 TRAINING_KINDS = (None, "per_object", "pooled", "rl")
 
 
-def check(spec: CampaignSpec) -> None:
+def check(spec: CampaignFields) -> None:
     """Raise :class:`SpecError` listing every broken rule of ``spec``."""
     issues: list[SpecIssue] = []
     issues += _objects(spec)
@@ -52,30 +48,7 @@ def check(spec: CampaignSpec) -> None:
         raise SpecError(issues)
 
 
-def _unknown(
-    path: Sequence[str | int],
-    kind: str,
-    word: str,
-    known: Iterable[str],
-    *,
-    at_key: bool = False,
-    where: str = "",
-) -> SpecIssue:
-    return issue(path, f"unknown {kind} {word!r}{where}", did_you_mean(word, known), at_key=at_key)
-
-
-def _duplicates(path: tuple[str | int, ...], values: Sequence[Any]) -> list[SpecIssue]:
-    seen: set[Any] = set()
-    out = []
-    for i, v in enumerate(values):
-        key = value_key(v)
-        if key in seen:
-            out.append(issue((*path, i), f"{v!r} is listed twice"))
-        seen.add(key)
-    return out
-
-
-def _objects(spec: CampaignSpec) -> list[SpecIssue]:
+def _objects(spec: CampaignFields) -> list[SpecIssue]:
     out = []
     for obj, entry in spec.objects.items():
         overrides = entry.overrides()
@@ -108,7 +81,7 @@ def _backend(backend: str | None, path: tuple[str | int, ...]) -> list[SpecIssue
         return []
     kind, sep, name = backend.partition(":")
     if kind not in BACKENDS:
-        return [_unknown(path, "backend", kind, BACKENDS.ids())]
+        return [unknown(path, "backend", kind, BACKENDS.ids())]
     if kind == "station" and not name:
         return [issue(path, "a station backend names its station", "write 'station:<name>'")]
     if kind in ("sim", "null") and sep:
@@ -116,7 +89,7 @@ def _backend(backend: str | None, path: tuple[str | int, ...]) -> list[SpecIssue
     return []
 
 
-def _policies(spec: CampaignSpec) -> list[SpecIssue]:
+def _policies(spec: CampaignFields) -> list[SpecIssue]:
     out: list[SpecIssue] = []
     for name, entry in spec.policies.items():
         base = ("policies", name)
@@ -175,9 +148,9 @@ def _policies(spec: CampaignSpec) -> list[SpecIssue]:
                     )
         if train.objects is not None:
             tpath = (*base, "train", "objects")
-            out += _duplicates(tpath, train.objects)
+            out += listed_twice(tpath, train.objects)
             out += [
-                _unknown(
+                unknown(
                     (*tpath, i), "object", o, spec.objects, where=" (not in the campaign's objects)"
                 )
                 for i, o in enumerate(train.objects)
@@ -186,7 +159,7 @@ def _policies(spec: CampaignSpec) -> list[SpecIssue]:
     return out
 
 
-def _blocks(spec: CampaignSpec) -> list[SpecIssue]:
+def _blocks(spec: CampaignFields) -> list[SpecIssue]:
     out: list[SpecIssue] = []
     names: set[str] = set()
     for i, block in enumerate(spec.blocks):
@@ -200,16 +173,16 @@ def _blocks(spec: CampaignSpec) -> list[SpecIssue]:
                 )
             )
         names.add(block.name)
-        out += _duplicates((*base, "policies"), block.policies)
+        out += listed_twice((*base, "policies"), block.policies)
         out += [
-            _unknown((*base, "policies", j), "policy", p, spec.policies)
+            unknown((*base, "policies", j), "policy", p, spec.policies)
             for j, p in enumerate(block.policies)
             if p not in spec.policies
         ]
         if block.objects is not None:
-            out += _duplicates((*base, "objects"), block.objects)
+            out += listed_twice((*base, "objects"), block.objects)
             out += [
-                _unknown(
+                unknown(
                     (*base, "objects", j),
                     "object",
                     o,
@@ -222,13 +195,11 @@ def _blocks(spec: CampaignSpec) -> list[SpecIssue]:
         out += _backend(block.backend, (*base, "backend"))
         out += _trained_on(spec, block, base)
         if block.conditions is not None:
-            from orchestrator.campaign.condition_checks import check_conditions
-
             out += check_conditions(block.conditions, (*base, "conditions"))
     return out
 
 
-def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -> list[SpecIssue]:
+def _trained_on(spec: CampaignFields, block: Block, base: tuple[str | int, ...]) -> list[SpecIssue]:
     known = [p for p in block.policies if p in spec.policies]
     kinds = {}
     for p in known:
@@ -260,7 +231,7 @@ def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -
     for test, trained in block.trained_on.items():
         if test not in tested:
             out.append(
-                _unknown(
+                unknown(
                     (*path, test),
                     "test object",
                     test,
@@ -271,7 +242,7 @@ def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -
             )
         if trained not in spec.objects:
             out.append(
-                _unknown(
+                unknown(
                     (*path, test),
                     "object",
                     trained,
@@ -282,7 +253,7 @@ def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -
     return out
 
 
-def _analysis(spec: CampaignSpec) -> list[SpecIssue]:
+def _analysis(spec: CampaignFields) -> list[SpecIssue]:
     out: list[SpecIssue] = []
     blocks = {b.name: b for b in spec.blocks}
     for k, comp in enumerate(spec.analysis.comparisons):
@@ -290,7 +261,7 @@ def _analysis(spec: CampaignSpec) -> list[SpecIssue]:
         for side in ("a", "b"):
             name = getattr(comp, side)
             if name not in spec.policies:
-                out.append(_unknown((*base, side), "policy", name, spec.policies))
+                out.append(unknown((*base, side), "policy", name, spec.policies))
         if comp.a == comp.b:
             out.append(
                 issue(
@@ -301,11 +272,11 @@ def _analysis(spec: CampaignSpec) -> list[SpecIssue]:
             )
         for j, b in enumerate(comp.blocks or ()):
             if b not in blocks:
-                out.append(_unknown((*base, "blocks", j), "block", b, blocks))
+                out.append(unknown((*base, "blocks", j), "block", b, blocks))
     return out
 
 
-def _sim(spec: CampaignSpec) -> list[SpecIssue]:
+def _sim(spec: CampaignFields) -> list[SpecIssue]:
     out = []
     steps = 1.0 / (spec.sim.control_hz * spec.sim.timestep_s)
     if steps < 1 - 1e-9 or abs(steps - round(steps)) > 1e-6:
@@ -328,7 +299,7 @@ def _sim(spec: CampaignSpec) -> list[SpecIssue]:
     return out
 
 
-def _plan(spec: CampaignSpec) -> list[SpecIssue]:
+def _plan(spec: CampaignFields) -> list[SpecIssue]:
     """Rules on the resolved plan; references are known to be valid here."""
     plan = Plan(spec)
     out: list[SpecIssue] = []
@@ -404,7 +375,7 @@ def _pair_path(block: Block, base: tuple[str | int, ...], tested: str) -> tuple[
     return (*base, "objects")
 
 
-def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
+def _comparison_overlap(spec: CampaignFields, plan: Plan) -> list[SpecIssue]:
     out = []
     for k, comp in enumerate(spec.analysis.comparisons):
         chosen = [b for b in spec.blocks if comp.blocks is None or b.name in comp.blocks]

@@ -9,16 +9,14 @@ before anything is built; exclusions too tangled to count are refused too.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from pydantic import ValidationError
 
-from orchestrator.campaign.checks import _duplicates, _unknown
 from orchestrator.campaign.conditions import TooComplexToCount, count_combinations, value_key
-from orchestrator.campaign.errors import SpecIssue, did_you_mean, issue
-
-if TYPE_CHECKING:
-    from orchestrator.campaign.spec import Conditions
+from orchestrator.campaign.errors import SpecIssue, did_you_mean, issue, unknown
+from orchestrator.campaign.models import Conditions, Randomization, Sim
+from orchestrator.campaign.validation import describe_error
 
 MAX_COMBINATIONS = 1_000_000
 """Condition combinations of one block; counted by arithmetic, so refusing costs nothing."""
@@ -28,8 +26,6 @@ MAX_AXES = 64
 
 def check_conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[SpecIssue]:
     """Every problem of one block's ``conditions`` at field path ``base``; counts, never builds."""
-    from orchestrator.campaign.spec import Randomization, Sim
-
     out: list[SpecIssue] = []
     if not cond.cartesian and not cond.zip:
         return [
@@ -52,7 +48,7 @@ def check_conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[Spec
                     )
                 )
             axes[axis] = values
-            out += _duplicates((*base, group, axis), values)
+            out += listed_twice((*base, group, axis), values)
             for section, model in (("randomization", Randomization), ("sim", Sim)):
                 if axis in model.model_fields:
                     out += _setting_values(section, axis, values, (*base, group, axis))
@@ -73,7 +69,7 @@ def check_conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[Spec
         for axis, value in ex.items():
             path = (*base, "exclude", k, axis)
             if axis not in axes:
-                out.append(_unknown(path, "axis", axis, axes, at_key=True))
+                out.append(unknown(path, "axis", axis, axes, at_key=True))
             elif value_key(value) not in known[axis]:
                 out.append(
                     issue(
@@ -118,13 +114,22 @@ def check_conditions(cond: Conditions, base: tuple[str | int, ...]) -> list[Spec
     return out
 
 
+def listed_twice(path: tuple[str | int, ...], values: Sequence[Any]) -> list[SpecIssue]:
+    """An issue for each value listed again (equal as :func:`value_key` compares)."""
+    seen: set[Any] = set()
+    out = []
+    for i, v in enumerate(values):
+        key = value_key(v)
+        if key in seen:
+            out.append(issue((*path, i), f"{v!r} is listed twice"))
+        seen.add(key)
+    return out
+
+
 def _setting_values(
     section: str, axis: str, values: Sequence[Any], path: tuple[str | int, ...]
 ) -> list[SpecIssue]:
     """Values of an axis that sets ``randomization.<axis>`` or ``sim.<axis>`` per trial."""
-    from orchestrator.campaign.spec import Randomization, Sim
-    from orchestrator.campaign.validation import describe_error
-
     model = Randomization if section == "randomization" else Sim
     out = []
     for j, value in enumerate(values):
@@ -136,4 +141,4 @@ def _setting_values(
     return out
 
 
-__all__ = ["MAX_AXES", "MAX_COMBINATIONS", "check_conditions"]
+__all__ = ["MAX_AXES", "MAX_COMBINATIONS", "check_conditions", "listed_twice"]

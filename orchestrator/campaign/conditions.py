@@ -12,10 +12,9 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Callable, Iterator, Mapping
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any, cast
 
-if TYPE_CHECKING:
-    from orchestrator.campaign.spec import Conditions
+from orchestrator.campaign.models import Conditions
 
 
 def value_key(value: Any) -> tuple[str, Any]:

@@ -111,3 +111,16 @@ def issue(
 ) -> SpecIssue:
     """Shorthand for an unlocated :class:`SpecIssue`."""
     return SpecIssue(tuple(path), message, hint, at_key)
+
+
+def unknown(
+    path: Sequence[str | int],
+    kind: str,
+    word: str,
+    known: Iterable[str],
+    *,
+    at_key: bool = False,
+    where: str = "",
+) -> SpecIssue:
+    """``unknown <kind> '<word>'<where>`` with a did-you-mean over ``known``."""
+    return issue(path, f"unknown {kind} {word!r}{where}", did_you_mean(word, known), at_key=at_key)

@@ -10,11 +10,9 @@ Public API:
 - ``iter_trials(spec)``: the same trials one at a time (constant memory), and
   ``count(spec) -> Counts``: trials, cells, blocks and training jobs by
   arithmetic, building no trial (``graspcamp validate``).
-- ``Plan(spec)``: how a spec resolves (training kind of each policy, training
-  objects, (trained_on, object) pairs of a block, condition combinations); used
-  by the expansion and by the spec's cross-reference checks. Condition
-  combinations are generated lazily and counted arithmetically
-  (``orchestrator.campaign.conditions``), so no check ever materialises them.
+- How a spec resolves (training kinds, training objects, pairs, condition
+  combinations) is ``orchestrator.campaign.plan.Plan``, which the spec's checks
+  read too; content keys and seeds are ``orchestrator.campaign.keys``.
 
 Order. Blocks as listed; in a block, policies as listed, then (trained_on,
 object) pairs (test objects as listed; for ``transfer``, each training object
@@ -44,23 +42,7 @@ generates one 64-bit word per trial (shifted to 63 bits, so they fit SQLite
 integers); word *i* does not depend on how many are drawn. One SeedSequence
 per cell instead of per trial keeps 100k trials well under a second.
 
-Training jobs (content-keyed, no campaign name, so campaigns share artifacts).
-For a policy trained on demonstrations: a ``demonstrations`` job per (training
-object, source) with params ``{"source", "count", "min_rating",
-"object_overrides", "randomization", "sim"}``, and a ``fit`` job per (policy,
-trained_on) -- or one pooled fit over all training objects -- with params
-``{"policy_params", "train"}`` and ``depends_on`` the demonstration keys sorted
-by object. A policy trained without demonstrations (RL) gets fit jobs only,
-whose ``train`` also carries the ``objects``, their ``object_overrides`` and
-``sim``. A policy registered with ``training="rl"`` gets one ``rl`` job, pooled
-over its ``train.objects`` (in spec order), with params ``{"policy_params",
-"objects", "object_overrides", "hyper" (the spec's train.params), "randomization",
-"sim", "seed", "resources"}`` and seed ``train.seed``; its resources are not
-hashed (they change where it runs, not what it learns). Job keys also hash
-``workers.policies.training.TRAINING_CODE_VERSION`` and the engine versions
-(``workers.provenance.engine_versions``),
-so changed training code never reuses old artifacts. ``TrialSpec.training_key``
-is the trial's fit key.
+Training jobs (demonstrations, fits, rl) and their keys: ``orchestrator.campaign.jobs``.
 """
 
 from __future__ import annotations
@@ -68,40 +50,19 @@ from __future__ import annotations
 import hashlib
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
-import numpy as np
-
-from orchestrator.campaign.conditions import combinations, count_combinations
-from workers.policies import POLICIES
-from workers.policies.training import TRAINING_CODE_VERSION
-from workers.provenance import engine_versions
+from orchestrator.campaign.conditions import count_combinations
+from orchestrator.campaign.jobs import TrainingJobs
+from orchestrator.campaign.keys import KEY_HEX, digest, seeds, spec_hash
+from orchestrator.campaign.models import Block, CampaignFields, Randomization, Sim
+from orchestrator.campaign.plan import Plan
+from orchestrator.campaign.spec import CampaignSpec
+from orchestrator.campaign.sweeps import resolve, variant_names
 from workers.trial import TrainingJob, TrialSpec, condition_label
 
-if TYPE_CHECKING:
-    from orchestrator.campaign.spec import Block, CampaignSpec
-
-KEY_HEX = 32
 # What a cell's trials need besides the cell: policy params, overrides, randomization, sim.
 _CellContext = tuple[Mapping[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]
-
-
-def _digest(data: Any) -> bytes:
-    from orchestrator.campaign.spec import canonical_json
-
-    return hashlib.sha256(canonical_json(data).encode()).digest()
-
-
-def _words(digest: bytes) -> tuple[int, ...]:
-    return tuple(int.from_bytes(digest[i : i + 4], "little") for i in range(0, 16, 4))
-
-
-def _seeds(entropy: int, digest: bytes, n: int) -> list[int]:
-    state = np.random.SeedSequence(entropy=entropy, spawn_key=_words(digest)).generate_state(
-        n, np.uint64
-    )
-    seeds: list[int] = (state >> np.uint64(1)).tolist()
-    return seeds
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,73 +94,6 @@ class Cell:
             "condition": self.condition_label,
             "trials": self.trials,
         }
-
-
-class Plan:
-    """How a spec resolves, without building trials. Assumes references are valid."""
-
-    def __init__(self, spec: CampaignSpec) -> None:
-        self.spec = spec
-        self.metadata = {name: POLICIES.metadata(p.type) for name, p in spec.policies.items()}
-        self._default_training: tuple[str, ...] | None = None
-
-    def training_kind(self, policy: str) -> str | None:
-        """None (untrained), ``per_object`` or ``pooled``."""
-        kind: str | None = self.metadata[policy].get("training")
-        return kind
-
-    def demonstration_source(self, policy: str) -> str | None:
-        """The demonstrations a policy learns from, None for one trained without any."""
-        train = self.spec.policies[policy].train
-        declared: str | None = self.metadata[policy].get("demonstrations")
-        if declared is None:
-            return None
-        return train.source if train is not None and train.source else declared
-
-    def test_objects(self, block: Block) -> tuple[str, ...]:
-        return block.objects if block.objects is not None else tuple(sorted(self.spec.objects))
-
-    def default_training_objects(self) -> tuple[str, ...]:
-        """Every object a per-object policy is trained on by a 'same' or mapped block."""
-        if self._default_training is None:
-            found: set[str] = set()
-            for block in self.spec.blocks:
-                if block.trained_on == "transfer":
-                    continue
-                if any(self.training_kind(p) == "per_object" for p in block.policies):
-                    mapping = block.trained_on if isinstance(block.trained_on, dict) else {}
-                    found.update(mapping.get(o, o) for o in self.test_objects(block))
-            self._default_training = tuple(sorted(found))
-        return self._default_training
-
-    def training_objects(self, policy: str) -> tuple[str, ...]:
-        train = self.spec.policies[policy].train
-        if train is not None and train.objects is not None:
-            return train.objects
-        return self.default_training_objects()
-
-    def pairs(self, block: Block, policy: str) -> list[tuple[str | None, str]]:
-        """(trained_on, test object) pairs of ``policy`` in ``block``."""
-        objects = self.test_objects(block)
-        if self.training_kind(policy) != "per_object":
-            return [(None, o) for o in objects]
-        if block.trained_on == "transfer":
-            return [(t, o) for t in self.training_objects(policy) for o in objects if o != t]
-        mapping = block.trained_on if isinstance(block.trained_on, dict) else {}
-        return [(mapping.get(o, o), o) for o in objects]
-
-    @staticmethod
-    def conditions(block: Block) -> Iterator[dict[str, Any]]:
-        """Condition combinations of ``block``, lazily (``{}`` alone without conditions)."""
-        return combinations(block.conditions)
-
-    def block_trials(self, block: Block, policy: str) -> int:
-        """Trials of ``policy`` in ``block``, counted without building a combination."""
-        return len(self.pairs(block, policy)) * count_combinations(block.conditions) * block.trials
-
-    def cell_count(self) -> int:
-        """Trials of the whole campaign (a product per block, nothing materialised)."""
-        return sum(self.block_trials(b, p) for b in self.spec.blocks for p in b.policies)
 
 
 @dataclass(slots=True)
@@ -240,9 +134,6 @@ class Expansion:
 
 def expand(spec: CampaignSpec) -> Expansion:
     """Every trial and training job of ``spec``, in campaign order (see module docstring)."""
-    from orchestrator.campaign.spec import spec_hash
-    from orchestrator.campaign.sweeps import resolve, variant_names
-
     expansion = _Expander(resolve(spec), spec_hash(spec)).run()
     expansion.variants = variant_names(spec)
     return expansion
@@ -250,9 +141,6 @@ def expand(spec: CampaignSpec) -> Expansion:
 
 def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
     """The trials of ``expand(spec)``, same order and keys, one at a time (constant memory)."""
-    from orchestrator.campaign.spec import spec_hash
-    from orchestrator.campaign.sweeps import resolve
-
     expander = _Expander(resolve(spec), spec_hash(spec))
     for cell, context in expander.cells():
         yield from expander._trials(cell, *context)
@@ -260,8 +148,6 @@ def iter_trials(spec: CampaignSpec) -> Iterator[TrialSpec]:
 
 def iter_cells(spec: CampaignSpec) -> Iterator[Cell]:
     """The cells of ``expand(spec)``, same order, one at a time, building no trial."""
-    from orchestrator.campaign.spec import spec_hash
-
     for cell, _ in _Expander(spec, spec_hash(spec)).cells():
         yield cell
 
@@ -309,22 +195,16 @@ def job_summaries(jobs: Iterable[TrainingJob], job_policies: Mapping[str, list[s
 
 def count(spec: CampaignSpec) -> Counts:
     """Trials, cells, per-block trials and training jobs of ``spec``, by arithmetic."""
-    from orchestrator.campaign.spec import spec_hash
-    from orchestrator.campaign.sweeps import resolve, variant_names
-
     counts = _Expander(resolve(spec), spec_hash(spec)).count()
     counts.variants.update(variant_names(spec))
     return counts
 
 
 class _Expander:
-    def __init__(self, spec: CampaignSpec, hash_: str) -> None:
+    def __init__(self, spec: CampaignFields, hash_: str) -> None:
         self.spec = spec
         self.hash = hash_
         self.plan = Plan(spec)
-        self.jobs: dict[str, TrainingJob] = {}
-        self.fit_keys: dict[tuple[str, str | None], str] = {}
-        self.engine = engine_versions()
         self._resolved: dict[str, dict[tuple[Any, ...], tuple[dict[str, Any], dict[str, Any]]]] = {}
         # A job's resources change where it runs, not what it learns: they key nothing.
         self.policy_content = {
@@ -333,6 +213,7 @@ class _Expander:
         }
         self.success = spec.success.to_trial()
         self.sim = spec.sim.to_trial()
+        self.training = TrainingJobs(spec, self.plan, self.sim)
         self.logging = spec.logging.model_dump(mode="json")
         self.common = {
             "campaign": spec.name,
@@ -350,17 +231,9 @@ class _Expander:
             trials.extend(self._trials(cell, *context))
             blocks[cell.block] += cell.trials
         return Expansion(
-            self.spec.name, self.hash, trials, list(self.jobs.values()), cells, blocks,
-            job_policies=self.job_users(),
+            self.spec.name, self.hash, trials, list(self.training.jobs.values()), cells, blocks,
+            job_policies=self.training.users(),
         )
-
-    def job_users(self) -> dict[str, list[str]]:
-        """Training job key -> the policies whose trials need its artifact, in spec order."""
-        users: dict[str, list[str]] = {}
-        for (policy, _), key in self.fit_keys.items():
-            if key is not None and policy not in users.setdefault(key, []):
-                users[key].append(policy)
-        return users
 
     def cells(self) -> Iterator[tuple[Cell, _CellContext]]:
         """Every cell in campaign order with (params, overrides, randomization, sim), lazily."""
@@ -370,7 +243,7 @@ class _Expander:
             for policy in block.policies:
                 entry = spec.policies[policy]
                 for trained_on, obj in self.plan.pairs(block, policy):
-                    training_key = self._fit(policy, trained_on)
+                    training_key = self.training.fit(policy, trained_on)
                     overrides = spec.objects[obj].overrides()
                     for condition, randomization, sim in self._conditions(block):
                         cell = Cell(
@@ -395,13 +268,13 @@ class _Expander:
             for policy in block.policies:
                 pairs = self.plan.pairs(block, policy)
                 for trained_on, _ in pairs:
-                    self._fit(policy, trained_on)
+                    self.training.fit(policy, trained_on)
                 cells += len(pairs) * n
                 blocks[block.name] += len(pairs) * n * block.trials
         total = sum(blocks.values())
         return Counts(
-            self.spec.name, self.hash, total, cells, blocks, tuple(self.jobs.values()),
-            job_policies=self.job_users(),
+            self.spec.name, self.hash, total, cells, blocks, tuple(self.training.jobs.values()),
+            job_policies=self.training.users(),
         )
 
     def _conditions(
@@ -413,8 +286,6 @@ class _Expander:
         stays flat; the settings they resolve to are memoised on the axes that set them
         (usually none), so a million combinations validate a handful of models.
         """
-        from orchestrator.campaign.spec import Randomization, Sim
-
         memo = self._resolved.setdefault(block.name, {})
         for c in self.plan.conditions(block):
             key = tuple(
@@ -427,8 +298,6 @@ class _Expander:
             yield (c, *memo[key])
 
     def _randomization(self, block: Block, condition: Mapping[str, Any]) -> dict[str, Any]:
-        from orchestrator.campaign.spec import Randomization
-
         values = self.spec.randomization.model_dump(mode="json")
         if block.randomization is not None:
             values.update(block.randomization.overrides())
@@ -436,8 +305,6 @@ class _Expander:
         return Randomization.model_validate(values).model_dump(mode="json")
 
     def _sim(self, condition: Mapping[str, Any]) -> dict[str, Any]:
-        from orchestrator.campaign.spec import Sim
-
         values = {k: v for k, v in condition.items() if k in Sim.model_fields}
         if not values:
             return self.sim
@@ -472,8 +339,8 @@ class _Expander:
             "backend": cell.backend,
             "operator": operator,
         }
-        digest = _digest(content)
-        scene = _digest(
+        cell_digest = digest(content)
+        scene = digest(
             {
                 "master_seed": self.spec.seed,
                 "object": cell.object,
@@ -483,12 +350,12 @@ class _Expander:
                 "sim": sim,
             }
         )
-        base = hashlib.sha256(digest)
+        base = hashlib.sha256(cell_digest)
         # One set of mappings per cell, shared by its trials: treat them as read-only.
         policy_params, condition = dict(params), dict(cell.condition)
         success, logging = self.success, self.logging
         campaign, hash_ = self.spec.name, self.hash
-        for index, seed in enumerate(_seeds(self.spec.seed, scene, cell.trials)):
+        for index, seed in enumerate(seeds(self.spec.seed, scene, cell.trials)):
             h = base.copy()
             h.update(b"/%d/%d" % (index, seed))
             yield (
@@ -515,127 +382,3 @@ class _Expander:
                     operator=operator,
                 )
             )
-
-    # ------------------------------------------------------------------ training jobs
-
-    def _train_section(self, policy: str) -> dict[str, Any]:
-        from orchestrator.campaign.spec import Randomization
-
-        train = self.spec.policies[policy].train
-        if train is None:
-            # Unreachable for a CampaignSpec: its checks refuse a trained type without one.
-            raise RuntimeError(f"policy {policy!r} has no train section")
-        randomization = self.spec.randomization.model_dump(mode="json")
-        if train.randomization is not None:
-            randomization.update(train.randomization.overrides())
-        randomization = Randomization.model_validate(randomization).model_dump(mode="json")
-        return {
-            "demonstrations": train.demonstrations,
-            "source": self.plan.demonstration_source(policy),
-            "min_rating": train.min_rating,
-            "params": dict(train.params),
-            "seed": train.seed,
-            "randomization": randomization,
-        }
-
-    def _add(
-        self,
-        kind: str,
-        obj: str | None,
-        policy_type: str | None,
-        params: dict[str, Any],
-        depends_on: tuple[str, ...],
-        seed_entropy: int,
-    ) -> str:
-        content = {
-            "kind": kind,
-            "object": obj,
-            "policy_type": policy_type,
-            "params": params,
-            "depends_on": list(depends_on),
-            "code": TRAINING_CODE_VERSION,
-            # An artifact made under another MuJoCo / torch / scikit-learn is another artifact.
-            "engine": self.engine,
-        }
-        digest = _digest(content)
-        key = digest.hex()[:KEY_HEX]
-        if key not in self.jobs:
-            seed = _seeds(seed_entropy, digest, 1)[0]
-            self.jobs[key] = TrainingJob(key, kind, obj, policy_type, params, depends_on, seed)
-        return key
-
-    def _demonstrations(self, train: dict[str, Any], obj: str) -> str:
-        params = {
-            "source": train["source"],
-            "count": train["demonstrations"],
-            "min_rating": train["min_rating"],
-            "object_overrides": self.spec.objects[obj].overrides(),
-            "randomization": train["randomization"],
-            "sim": self.sim,
-        }
-        return self._add("demonstrations", obj, None, params, (), train["seed"])
-
-    def _fit(self, policy: str, trained_on: str | None) -> str | None:
-        kind = self.plan.training_kind(policy)
-        if kind is None:
-            return None
-        memo = (policy, trained_on)
-        if memo in self.fit_keys:
-            return self.fit_keys[memo]
-        if kind == "rl":
-            self.fit_keys[memo] = self._rl(policy)
-            return self.fit_keys[memo]
-        entry = self.spec.policies[policy]
-        train = self._train_section(policy)
-        objects = (
-            [trained_on]
-            if kind == "per_object" and trained_on
-            else sorted(self.plan.training_objects(policy))
-        )
-        if train["source"] is not None:
-            depends_on = tuple(self._demonstrations(train, o) for o in objects)
-            fit_train = dict(train)
-        else:
-            depends_on = ()
-            fit_train = {
-                **train,
-                "object_overrides": {o: self.spec.objects[o].overrides() for o in objects},
-                "sim": self.sim,
-            }
-        if kind == "pooled":
-            fit_train["objects"] = objects
-        params = {"policy_params": dict(entry.params), "train": fit_train}
-        key = self._add(
-            "fit",
-            trained_on if kind == "per_object" else None,
-            entry.type,
-            params,
-            depends_on,
-            train["seed"],
-        )
-        self.fit_keys[memo] = key
-        return key
-
-    def _rl(self, policy: str) -> str:
-        """The one ``rl`` job of a policy trained by reinforcement learning (pooled objects)."""
-        entry = self.spec.policies[policy]
-        train = self._train_section(policy)
-        resources = entry.train.resources if entry.train is not None else None
-        objects = list(self.plan.training_objects(policy))  # spec order: the env's object list
-        params = {
-            "policy_params": dict(entry.params),
-            "objects": objects,
-            "object_overrides": {o: self.spec.objects[o].overrides() for o in objects},
-            "hyper": train["params"],
-            "randomization": train["randomization"],
-            "sim": self.sim,
-            "seed": train["seed"],
-        }
-        content = {"kind": "rl", "policy_type": entry.type, "params": params, "code": TRAINING_CODE_VERSION}
-        key = _digest(content).hex()[:KEY_HEX]
-        if key not in self.jobs:
-            # The job's seed is the spec's train.seed itself: sweeps name it ("seed=1") and
-            # RL libraries seed NumPy's legacy generator, which takes 32 bits at most.
-            job_params = {**params, "resources": resources.model_dump(mode="json") if resources else {}}
-            self.jobs[key] = TrainingJob(key, "rl", None, entry.type, job_params, (), int(train["seed"]))
-        return key

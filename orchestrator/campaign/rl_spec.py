@@ -13,14 +13,12 @@ algorithm's business (SB3 rejects an unknown one when the job starts).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from orchestrator.campaign.errors import SpecIssue, did_you_mean, issue
+from orchestrator.campaign.models import CampaignFields
 from workers.errors import UnknownIdError
 from workers.policies import POLICIES
-
-if TYPE_CHECKING:
-    from orchestrator.campaign.spec import CampaignSpec
 
 POSITIVE_INTS = ("total_timesteps", "episodes", "n_envs", "checkpoint_every", "eval_every")
 BUDGETS = ("total_timesteps", "episodes")
@@ -49,7 +47,7 @@ def _value_issues(key: str, value: Any, path: tuple[str | int, ...]) -> list[Spe
     return []
 
 
-def check(spec: CampaignSpec) -> list[SpecIssue]:
+def check(spec: CampaignFields) -> list[SpecIssue]:
     """Every problem of the rl policies' training settings, located."""
     out: list[SpecIssue] = []
     for name, entry in spec.policies.items():

@@ -25,12 +25,14 @@ from __future__ import annotations
 import itertools
 import json
 from collections.abc import Mapping
-from typing import TYPE_CHECKING, Any
+from typing import Any, TypeVar
+
+from pydantic import ValidationError
 
 from orchestrator.campaign.errors import SpecIssue, issue
+from orchestrator.campaign.models import MAX_SEED, CampaignFields, PolicyEntry
 
-if TYPE_CHECKING:
-    from orchestrator.campaign.spec import CampaignSpec, PolicyEntry
+Spec = TypeVar("Spec", bound=CampaignFields)
 
 ROOTS = ("params.", "train.params.")
 MAX_VARIANTS = 1000
@@ -78,7 +80,7 @@ def variants(name: str, entry: PolicyEntry) -> list[tuple[str, PolicyEntry]]:
     return out
 
 
-def resolve(spec: CampaignSpec) -> CampaignSpec:
+def resolve(spec: Spec) -> Spec:
     """The spec with every swept policy replaced by its variants (see the module docstring)."""
     if not any(p.sweep for p in spec.policies.values()):
         return spec
@@ -96,17 +98,13 @@ def resolve(spec: CampaignSpec) -> CampaignSpec:
     return spec.model_copy(update={"policies": policies, "blocks": blocks})
 
 
-def variant_names(spec: CampaignSpec) -> dict[str, list[str]]:
+def variant_names(spec: CampaignFields) -> dict[str, list[str]]:
     """Policy -> its variant names (a policy without a sweep is its own single variant)."""
     return {name: [v for v, _ in variants(name, entry)] for name, entry in spec.policies.items()}
 
 
-def check(spec: CampaignSpec) -> list[SpecIssue]:
+def check(spec: CampaignFields) -> list[SpecIssue]:
     """Every problem of the spec's sweeps, located at ``policies.<name>.sweep.<path>``."""
-    from pydantic import ValidationError
-
-    from orchestrator.campaign.spec import MAX_SEED
-
     out: list[SpecIssue] = []
     for name, entry in spec.policies.items():
         total = 1

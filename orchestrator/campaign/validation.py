@@ -13,18 +13,20 @@ import inspect
 import re
 import typing
 from types import UnionType
-from typing import Any
+from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
 from orchestrator.campaign.errors import FieldPath, SpecError, SpecIssue, did_you_mean
-from orchestrator.campaign.spec import (
+from orchestrator.campaign.models import (
     BACKEND_PATTERN,
     CAMPAIGN_NAME_PATTERN,
     NAME_PATTERN,
-    CampaignSpec,
+    CampaignFields,
 )
 from orchestrator.campaign.yaml_source import SourceDocument
+
+Spec = TypeVar("Spec", bound=CampaignFields)
 
 _PATTERNS = {
     NAME_PATTERN: "must start with a letter and hold only letters, digits, '_' or '-' "
@@ -35,8 +37,9 @@ _PATTERNS = {
 }
 
 
-def validate_document(doc: SourceDocument) -> CampaignSpec:
-    """Validate parsed YAML; raises :class:`SpecError` with every problem located."""
+def validate_document(doc: SourceDocument, model: type[Spec]) -> Spec:
+    """Validate parsed YAML as ``model`` (``CampaignSpec``, which passes itself so that
+    this module need not import it); raises :class:`SpecError` with every problem located."""
     if not isinstance(doc.data, dict):
         raise _located(
             doc,
@@ -51,7 +54,7 @@ def validate_document(doc: SourceDocument) -> CampaignSpec:
         )
     issues = _normalise_objects(doc)
     try:
-        spec = CampaignSpec.model_validate(doc.data)
+        spec = model.model_validate(doc.data)
     except ValidationError as e:
         issues += issues_from_validation(e, doc.data)
     except SpecError as e:
@@ -210,7 +213,7 @@ def describe_error(err: Any, path: FieldPath) -> tuple[str, str]:
 
 def _allowed_keys(path: FieldPath) -> list[str]:
     """The field names of the model at ``path`` (for 'did you mean' on unknown keys)."""
-    t: Any = CampaignSpec
+    t: Any = CampaignFields
     for part in path:
         t = _unwrap(t)
         if inspect.isclass(t) and issubclass(t, BaseModel):

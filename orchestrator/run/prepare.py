@@ -130,15 +130,16 @@ def rename(spec: CampaignSpec, name: str) -> CampaignSpec:
 
 def spec_changes(stored_yaml: str, stored_name: str, new: CampaignSpec) -> list[str]:
     """What differs between the stored spec and ``new``, one readable line per field."""
-    from orchestrator.campaign import spec as spec_mod
+    from orchestrator.campaign.keys import canonical, canonical_json
+    from orchestrator.campaign.spec import load_text
 
     try:
-        old = rename(spec_mod.load_text(stored_yaml, f"<stored spec of {stored_name}>"), stored_name)
+        old = rename(load_text(stored_yaml, f"<stored spec of {stored_name}>"), stored_name)
     except GraspcampError:  # the stored spec no longer validates (catalog changed): diff the text
-        new_yaml = spec_mod.canonical_json(spec_mod.canonical(new))
+        new_yaml = canonical_json(canonical(new))
         return list(difflib.unified_diff(stored_yaml.splitlines(), new_yaml.splitlines(), lineterm="", n=1))
     lines: list[str] = []
-    _diff(spec_mod.canonical(old), spec_mod.canonical(new), "", lines)
+    _diff(canonical(old), canonical(new), "", lines)
     if len(lines) > MAX_CHANGES_SHOWN:
         lines = [*lines[:MAX_CHANGES_SHOWN], f"... and {len(lines) - MAX_CHANGES_SHOWN} more"]
     return lines

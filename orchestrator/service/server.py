@@ -120,7 +120,7 @@ class Service:
         self, text: str, source: str, user: User, priority: int, as_name: str | None = None
     ) -> dict[str, Any]:
         """Validate, expand and store a campaign (all or nothing), then wake the queue."""
-        from orchestrator.campaign.expand import Plan
+        from orchestrator.campaign.plan import Plan
         from orchestrator.campaign.spec import load_text
         from orchestrator.run.prepare import prepare_campaign, rename
 

@@ -13,7 +13,8 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from orchestrator.campaign.expand import Expansion, Plan, expand
+from orchestrator.campaign.expand import Expansion, expand
+from orchestrator.campaign.plan import Plan
 from orchestrator.campaign.spec import CampaignSpec, load, load_text
 
 ROOT = Path(__file__).resolve().parents[2]

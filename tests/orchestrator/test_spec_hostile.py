@@ -24,7 +24,8 @@ from orchestrator.campaign.condition_checks import MAX_COMBINATIONS
 from orchestrator.campaign.conditions import combinations, contains, count_combinations, value_key
 from orchestrator.campaign.errors import SpecError
 from orchestrator.campaign.expand import count, expand, iter_trials
-from orchestrator.campaign.spec import Conditions, load, load_text
+from orchestrator.campaign.models import Conditions
+from orchestrator.campaign.spec import load, load_text
 from orchestrator.errors import GraspcampError
 from orchestrator.run.prepare import rename
 from tests.orchestrator.service_server import null_spec
