@@ -184,13 +184,15 @@ def training_runs(store: Store, campaign: str) -> list[TrainingRun]:
     return runs
 
 
-def write_tensorboard(store: Store, campaign: str, out_dir: Path) -> list[Path]:
-    """Event files of the campaign's rl jobs under ``out_dir/tensorboard`` (those still missing)."""
+def write_tensorboard(store: Store, campaign: str) -> list[Path]:
+    """Event files of the campaign's rl jobs that the run's sink did not write, beside the
+    ones it did (``store.layout.tensorboard_dir(campaign)``)."""
     from orchestrator.run.tensorboard_logs import write_missing
 
     written = []
+    directory = store.layout.tensorboard_dir(campaign)
     for run in training_runs(store, campaign):
-        path = write_missing(Path(out_dir) / "tensorboard", run.policy, run.job, list(run.points))
+        path = write_missing(directory, run.policy, run.job, list(run.points))
         if path is not None:
             written.append(path)
     return written
@@ -239,7 +241,7 @@ def write_campaign_reports(store: Store, campaign: str, out_dir: Path) -> dict[s
 
     report = build_campaign_report(store, campaign)
     files = render_files(report)
-    write_tensorboard(store, campaign, Path(out_dir))
+    write_tensorboard(store, campaign)
     written = write_files(files, Path(out_dir))
     for stale in set(PLOT_TITLES) - set(files):
         # A plot the previous report had and this one has not (e.g. no transfer any more).

@@ -161,9 +161,7 @@ def _write_report(store: Store, name: str) -> None:
     except ImportError:
         _echo("report: skipped (orchestrator.reporting is not available in this install)")
         return
-    from orchestrator.store import layout as paths
-
-    written = write_campaign_reports(store, name, paths.campaign_dir(name))
+    written = write_campaign_reports(store, name, store.layout.campaign_dir(name))
     for kind, path in sorted(written.items()):
         _echo(f"report ({kind}): {path}")
 

@@ -67,7 +67,7 @@ def serve(
     when the service last stopped are resumed; no trial is lost or run twice.
     """
     from orchestrator.service.server import create_app, serve_forever, warn_if_exposed
-    from orchestrator.store.layout import store_path
+    from orchestrator.store.layout import Layout
 
     if ray_address and ray_head_port:
         raise GraspcampError("give --ray-address or --ray-head-port, not both")
@@ -80,8 +80,9 @@ def serve(
             # Ray's state API (used by /workers) finds "the latest cluster on this machine"
             # unless told; on a machine with several clusters that is not necessarily ours.
             os.environ["RAY_ADDRESS"] = address
-        app = create_app(store_path(), ray_address=address, max_running=max_running)
-        _err.print(f"graspcamp serve: http://{host}:{port} (state in {store_path().parent})")
+        layout = Layout.from_env()
+        app = create_app(layout.store, ray_address=address, max_running=max_running)
+        _err.print(f"graspcamp serve: http://{host}:{port} (state in {layout.root})")
         serve_forever(app, host, port)
 
 

@@ -48,11 +48,12 @@ def train(
 
     Artifacts already in the store are reused, never recomputed.
     """
-    from orchestrator.store.artifacts import ArtifactStore, order_jobs, run_jobs_in_process
-    from orchestrator.store.layout import artifacts_dir
+    from orchestrator.run.local_training import run_jobs_in_process
+    from orchestrator.store.artifacts import ArtifactStore, order_jobs
+    from orchestrator.store.layout import Layout
 
     name, jobs = training_jobs_of(spec)
-    store = ArtifactStore(artifacts_dir())
+    store = ArtifactStore(Layout.from_env().artifacts)
     if dry_run:
         for job in order_jobs(jobs, store):
             state = "cached" if store.has(job.key) else "to run"
@@ -93,9 +94,9 @@ def list_artifacts(
 ) -> None:
     """Show stored training artifacts with their kinds, sizes and keys."""
     from orchestrator.store.artifacts import ArtifactStore
-    from orchestrator.store.layout import artifacts_dir
+    from orchestrator.store.layout import Layout
 
-    infos = ArtifactStore(artifacts_dir()).entries(campaign)
+    infos = ArtifactStore(Layout.from_env().artifacts).entries(campaign)
     if as_json:
         for info in infos:
             _out.print(json.dumps(info.to_dict(), sort_keys=True), markup=False)

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
 
 def trials_dir(store: Store, campaign: str) -> Path:
     """Where a campaign's MCAP files live: ``<store dir>/<campaign>/trials/``."""
-    return store.path.parent / campaign / "trials"
+    return store.layout.trials_dir(campaign)
 
 
 def persist_logs(store: Store, campaign: str, results: Sequence[TrialResult]) -> list[RecordedResult]:
@@ -47,7 +47,7 @@ def persist_logs(store: Store, campaign: str, results: Sequence[TrialResult]) ->
             if not wrote:
                 directory.mkdir(parents=True, exist_ok=True)
             final = write_atomic(directory / f"{r.key}.mcap", r.mcap)
-            path = str(final.relative_to(store.path.parent))
+            path = store.layout.relative(final)
             wrote = True
         out.append(RecordedResult(r, path))
     if wrote:

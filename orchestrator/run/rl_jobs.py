@@ -57,7 +57,7 @@ class RLJobs:
             )  # fmt: skip
             from orchestrator.store.job_curves import job_policies
 
-            tensorboard = self.store.path.parent / self.campaign / "tensorboard"
+            tensorboard = self.store.layout.tensorboard_dir(self.campaign)
             self._sink = actor.remote(
                 str(self.artifacts.root), str(self.store.path), str(tensorboard),
                 job_policies(self.store, self.campaign),

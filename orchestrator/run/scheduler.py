@@ -39,10 +39,11 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any
 
 from orchestrator.errors import GraspcampError
 from orchestrator.run.cluster import connect_ray, remote_functions
+from orchestrator.run.control import RunSummary, StopLike, StopSignal
 from orchestrator.run.progress import RateMeter, snapshot
 from orchestrator.run.recording import persist_logs, remove_stale_temp_files
 from orchestrator.run.rl_jobs import RLJobs
@@ -53,7 +54,7 @@ if TYPE_CHECKING:
     from orchestrator.store.sqlite import PendingTrial, Store
     from workers.trial import TrainingJob, TrialResult
 
-__all__ = ["RunSummary", "StopSignal", "connect_ray", "run_campaign"]  # connect_ray: from cluster
+__all__ = ["RunSummary", "StopSignal", "connect_ray", "run_campaign"]  # re-exported: callers import the run from here
 
 log = logging.getLogger(__name__)
 
@@ -65,68 +66,6 @@ POLL_S = 0.5
 HEARTBEAT_S = 5.0
 STATION_GONE_S = 10.0  # a station resource missing this long: its in-flight trial is lost
 RAY_MAX_RETRIES = 3  # system failures only (dead worker or node)
-
-
-class StopLike(Protocol):
-    def is_set(self) -> bool: ...
-
-
-class StopSignal:
-    """Ctrl-C semantics: ``request()`` once = graceful, twice = immediate.
-
-    Also works where a ``threading.Event`` is expected (``set``/``is_set``).
-    """
-
-    def __init__(self) -> None:
-        self._level = 0
-        self._lock = threading.Lock()
-
-    def request(self) -> int:
-        """Escalate one level; returns the new level (1 graceful, 2 immediate)."""
-        with self._lock:
-            self._level = min(self._level + 1, 2)
-            return self._level
-
-    def set(self) -> None:
-        with self._lock:
-            self._level = max(self._level, 1)
-
-    def set_immediate(self) -> None:
-        with self._lock:
-            self._level = 2
-
-    def is_set(self) -> bool:
-        return self._level >= 1
-
-    @property
-    def immediate(self) -> bool:
-        return self._level >= 2
-
-
-@dataclass(frozen=True, slots=True)
-class RunSummary:
-    """What ``run_campaign`` did.
-
-    Attributes:
-        state: the campaign's state afterwards: done, stopped or cancelled.
-        recorded: trial results recorded by this run (retried errors count once each).
-        rate: recorded / elapsed_s.
-    """
-
-    campaign: str
-    state: str
-    counts: dict[str, Any]
-    recorded: int
-    elapsed_s: float
-    rate: float
-    nodes: tuple[str, ...] = ()
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "campaign": self.campaign, "state": self.state, "counts": self.counts,
-            "recorded": self.recorded, "elapsed_s": self.elapsed_s, "rate": self.rate,
-            "nodes": list(self.nodes),
-        }  # fmt: skip
 
 
 @dataclass(slots=True)
@@ -204,7 +143,7 @@ class _CampaignRun:
         self.on_progress = on_progress
         self.stop = stop
         self.retries = store.campaign(name).retries
-        self.artifacts = ArtifactStore(store.path.parent / "artifacts")
+        self.artifacts = ArtifactStore(store.layout.artifacts)
         self.trial_remote, self.train_remote = remote_functions()
         self.inflight: dict[Any, _Task] = {}
         self.queue: deque[PendingTrial] = deque()

@@ -202,7 +202,7 @@ class Service:
     # ---------------------------------------------------------------- reports
     def report_dir(self, name: str) -> Path:
         """Where ``graspcamp run`` writes a campaign's report too: ``<state dir>/<campaign>/``."""
-        return self.store.path.parent / name
+        return self.store.layout.campaign_dir(name)
 
     def report_files(self, name: str) -> dict[str, Path]:
         """(Re)write the campaign's report (md, html, json, plots); kind -> path."""
@@ -243,7 +243,7 @@ def create_app(
     """The FastAPI app; the queue starts with the app (lifespan) and stops with it.
 
     Args:
-        store_path: the SQLite store (default ``orchestrator.store.layout.store_path()``).
+        store_path: the SQLite store (default the store of ``orchestrator.store.layout.Layout.from_env()``).
         ray_address: the Ray cluster to run on (None: a local Ray, or the one
             this process already has).
         max_running: campaigns running at once, or a function saying it (default:
@@ -437,7 +437,7 @@ def create_app(
     @app.get("/campaigns/{name}/trials/{key}/mcap")
     def trial_mcap(name: str, key: str, svc: Svc, user: Auth) -> FileResponse:
         trial = one_trial(name, key, svc, user)
-        root = svc.store.path.parent.resolve()
+        root = svc.store.layout.root.resolve()
         path = Path(trial["mcap_path"]).resolve() if trial.get("mcap_path") else None
         # The store's own path is trusted only inside the state directory.
         if path is None or not path.is_relative_to(root) or not path.is_file():
@@ -453,7 +453,7 @@ def create_app(
     def artifact_store(svc: Service) -> Any:
         from orchestrator.store.artifacts import ArtifactStore
 
-        return ArtifactStore(svc.store.path.parent / "artifacts")
+        return ArtifactStore(svc.store.layout.artifacts)
 
     def may_see_artifact(svc: Service, user: User, campaigns: tuple[str, ...]) -> bool:
         if user.admin:

@@ -1,4 +1,4 @@
-"""The content-addressed store of training artifacts, and the in-process job runner.
+"""The content-addressed store of training artifacts, and the order of a training graph.
 
 An artifact is the bytes a training job produced (a demonstration set, a fitted
 policy), stored under the job's key. Keys hash the job's content only, so two
@@ -31,7 +31,7 @@ import json
 import os
 import re
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -80,7 +80,7 @@ class ArtifactStore:
     """Training artifacts under ``root`` (created on first write).
 
     Args:
-        root: the directory, usually ``orchestrator.store.layout.artifacts_dir()``.
+        root: the directory, usually a store's ``layout.artifacts``.
     """
 
     def __init__(self, root: str | os.PathLike[str]) -> None:
@@ -262,13 +262,6 @@ def _sidecar_bytes(info: ArtifactInfo) -> bytes:
     return (json.dumps(info.to_dict(), indent=2, sort_keys=True) + "\n").encode()
 
 
-# ---------------------------------------------------------------------------
-# running a training graph in this process
-
-Progress = Callable[[TrainingJob, str, float], None]
-"""``progress(job, state, seconds)`` with state ``cached`` or ``done``."""
-
-
 def order_jobs(jobs: Sequence[TrainingJob], store: ArtifactStore | None = None) -> list[TrainingJob]:
     """``jobs`` in dependency order (stable: ties keep their given order).
 
@@ -306,46 +299,3 @@ def order_jobs(jobs: Sequence[TrainingJob], store: ArtifactStore | None = None) 
     for job in by_key.values():
         visit(job, ())
     return ordered
-
-
-def run_jobs_in_process(
-    jobs: Sequence[TrainingJob],
-    store: ArtifactStore,
-    campaign: str | None,
-    progress: Progress | None = None,
-) -> dict[str, int]:
-    """Run every job whose artifact is missing, in dependency order, in this process.
-
-    Existing artifacts are never recomputed (only tagged with ``campaign``).
-
-    Returns:
-        ``{"ran": n, "cached": m}``.
-    """
-    from workers.trial import run_training_job
-
-    counts = {"ran": 0, "cached": 0}
-    for job in order_jobs(jobs, store):
-        t0 = time.perf_counter()
-        if store.has(job.key):
-            if campaign:
-                store.tag(job.key, campaign)
-            counts["cached"] += 1
-            if progress:
-                progress(job, "cached", time.perf_counter() - t0)
-            continue
-        inputs = {dep: store.get(dep) for dep in job.depends_on}
-        session = None
-        if job.kind == "rl":  # checkpoints into the store: a killed `graspcamp train` resumes
-            from orchestrator.run.training_session import DurableSession
-            from workers.policies.training import rl_job
-
-            session = DurableSession(rl_job(job), store)
-        data = run_training_job(job, inputs, session)
-        store.put(
-            job.key, data, kind=job.kind, object=job.object, policy_type=job.policy_type,
-            campaign=campaign,
-        )
-        counts["ran"] += 1
-        if progress:
-            progress(job, "done", time.perf_counter() - t0)
-    return counts

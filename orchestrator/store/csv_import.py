@@ -7,80 +7,78 @@ records are never applied twice. See ``Store.import_trials``.
 from __future__ import annotations
 
 import json
+import sqlite3
 import time
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from orchestrator.store.errors import DuplicateImportError, ImportRowError
-from orchestrator.store.rows import _num
-
-if TYPE_CHECKING:
-    from orchestrator.store.sqlite import Store
+from orchestrator.store.rows import finite_or_none
 
 _TRUE = {"1", "true", "yes", "y", "t"}
 _FALSE = {"0", "false", "no", "n", "f"}
 _IMPORT_STATES = ("done", "errored", "cancelled", "pending")
 
 
-def import_trials(store: Store, campaign: str, rows: Sequence[Mapping[str, Any]], digest: str) -> int:
-    """``Store.import_trials``: validate every row, then apply them in one transaction."""
-
+def import_trials(
+    conn: sqlite3.Connection, campaign: str, rows: Sequence[Mapping[str, Any]], digest: str
+) -> int:
+    """The writes of ``Store.import_trials``, inside the caller's transaction: every row is
+    validated as it is applied, so a bad one rolls the whole import back."""
     now = time.time()
-    with store.transaction() as conn:
-        prior = conn.execute("SELECT campaign FROM imports WHERE digest = ?", (digest,)).fetchone()
-        if prior:
-            raise DuplicateImportError(
-                f"these records were already imported into campaign {prior[0]!r}",
-                hint="an import is applied once; export the campaign to see what it holds",
+    prior = conn.execute("SELECT campaign FROM imports WHERE digest = ?", (digest,)).fetchone()
+    if prior:
+        raise DuplicateImportError(
+            f"these records were already imported into campaign {prior[0]!r}",
+            hint="an import is applied once; export the campaign to see what it holds",
+        )
+    if conn.execute("SELECT 1 FROM campaigns WHERE name = ?", (campaign,)).fetchone() is None:
+        conn.execute(
+            "INSERT INTO campaigns (name, spec_hash, spec_yaml, state, created_at, updated_at)"
+            " VALUES (?, '', '', 'imported', ?, ?)",
+            (campaign, now, now),
+        )
+    next_ord = conn.execute(
+        "SELECT COALESCE(MAX(ord) + 1, 0) FROM trials WHERE campaign = ?", (campaign,)
+    ).fetchone()[0]
+    seen: set[str] = set()
+    for i, raw in enumerate(rows):
+        params = import_params(i, raw, digest)
+        key = params["key"]
+        if key in seen:
+            raise ImportRowError(i, "key", f"key {key!r} appears twice in the import")
+        seen.add(key)
+        existing = conn.execute(
+            "SELECT campaign, state FROM trials WHERE key = ?", (key,)
+        ).fetchone()
+        if existing and existing[0] != campaign:
+            raise ImportRowError(
+                i, "key", f"key {key!r} belongs to campaign {existing[0]!r}",
+                hint=f"import it into {existing[0]!r}",
             )
-        if store.find_campaign(campaign) is None:
+        if existing and existing[1] == "done":
+            raise ImportRowError(i, "key", f"trial {key!r} is already done in {campaign!r}")
+        cols = [c for c in params if c != "key"]
+        if existing:
+            sets = ", ".join(f"{c} = ?" for c in cols)
             conn.execute(
-                "INSERT INTO campaigns (name, spec_hash, spec_yaml, state, created_at, updated_at)"
-                " VALUES (?, '', '', 'imported', ?, ?)",
-                (campaign, now, now),
+                f"UPDATE trials SET {sets} WHERE key = ?", [params[c] for c in cols] + [key]
             )
-        next_ord = conn.execute(
-            "SELECT COALESCE(MAX(ord) + 1, 0) FROM trials WHERE campaign = ?", (campaign,)
-        ).fetchone()[0]
-        seen: set[str] = set()
-        for i, raw in enumerate(rows):
-            params = import_params(i, raw, digest)
-            key = params["key"]
-            if key in seen:
-                raise ImportRowError(i, "key", f"key {key!r} appears twice in the import")
-            seen.add(key)
-            existing = conn.execute(
-                "SELECT campaign, state FROM trials WHERE key = ?", (key,)
-            ).fetchone()
-            if existing and existing[0] != campaign:
-                raise ImportRowError(
-                    i, "key", f"key {key!r} belongs to campaign {existing[0]!r}",
-                    hint=f"import it into {existing[0]!r}",
-                )
-            if existing and existing[1] == "done":
-                raise ImportRowError(i, "key", f"trial {key!r} is already done in {campaign!r}")
-            cols = [c for c in params if c != "key"]
-            if existing:
-                sets = ", ".join(f"{c} = ?" for c in cols)
-                conn.execute(
-                    f"UPDATE trials SET {sets} WHERE key = ?", [params[c] for c in cols] + [key]
-                )
-            else:
-                names = ["key", "campaign", "ord", *cols]
-                conn.execute(
-                    f"INSERT INTO trials ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})",
-                    [key, campaign, next_ord, *(params[c] for c in cols)],
-                )
-                next_ord += 1
-        total = conn.execute("SELECT COUNT(*) FROM trials WHERE campaign = ?", (campaign,)).fetchone()[0]
-        conn.execute(
-            "UPDATE campaigns SET total = ?, updated_at = ? WHERE name = ?", (total, now, campaign)
-        )
-        conn.execute(
-            "INSERT INTO imports (digest, campaign, rows, imported_at) VALUES (?, ?, ?, ?)",
-            (digest, campaign, len(rows), now),
-        )
-        store.add_event(campaign, "import", f"{len(rows)} records imported", digest=digest)
+        else:
+            names = ["key", "campaign", "ord", *cols]
+            conn.execute(
+                f"INSERT INTO trials ({', '.join(names)}) VALUES ({', '.join('?' * len(names))})",
+                [key, campaign, next_ord, *(params[c] for c in cols)],
+            )
+            next_ord += 1
+    total = conn.execute("SELECT COUNT(*) FROM trials WHERE campaign = ?", (campaign,)).fetchone()[0]
+    conn.execute(
+        "UPDATE campaigns SET total = ?, updated_at = ? WHERE name = ?", (total, now, campaign)
+    )
+    conn.execute(
+        "INSERT INTO imports (digest, campaign, rows, imported_at) VALUES (?, ?, ?, ?)",
+        (digest, campaign, len(rows), now),
+    )
     return len(rows)
 
 
@@ -103,7 +101,7 @@ def import_params(index: int, raw: Mapping[str, Any], digest: str) -> dict[str, 
         if v is None or v == "":
             return None
         try:
-            return _num(v)
+            return finite_or_none(v)
         except (TypeError, ValueError) as e:
             raise ImportRowError(index, col, f"{v!r} is not a number") from e
 

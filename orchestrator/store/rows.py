@@ -10,7 +10,7 @@ from collections.abc import Iterable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from orchestrator.store.sqlite import RecordedResult
+    from orchestrator.store.schema import RecordedResult
     from workers.trial import TrainingJob, TrialSpec
 
 
@@ -96,7 +96,8 @@ def job_row(j: TrainingJob) -> tuple[Any, ...]:
     return (j.key, j.kind, j.object, j.policy_type, json.dumps(j.to_dict(), sort_keys=True, default=str))
 
 
-def _num(value: Any) -> float | None:
+def finite_or_none(value: Any) -> float | None:
+    """``float(value)``, or None for None, NaN and infinities (SQLite keeps no NaN)."""
     if value is None:
         return None
     f = float(value)
@@ -113,9 +114,9 @@ def result_params(rec: RecordedResult, now: float) -> tuple[Any, ...]:
     extras = dict(o.extras)
     weight = extras.get("grasped_weight_g")
     return (
-        r.node, r.started_at, now, r.wall_s, int(bool(o.success)), _num(o.prehensile_score),
-        _num(o.quality_score), _num(o.peak_force_n), _num(o.lift_height_m), _num(o.duration_s),
-        _num(o.slip_time_s), _num(weight) if isinstance(weight, int | float) else None,
+        r.node, r.started_at, now, r.wall_s, int(bool(o.success)), finite_or_none(o.prehensile_score),
+        finite_or_none(o.quality_score), finite_or_none(o.peak_force_n), finite_or_none(o.lift_height_m), finite_or_none(o.duration_s),
+        finite_or_none(o.slip_time_s), finite_or_none(weight) if isinstance(weight, int | float) else None,
         json.dumps(extras, sort_keys=True, default=str) if extras else "{}", rec.mcap_path, r.key,
     )  # fmt: skip
 

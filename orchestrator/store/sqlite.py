@@ -30,17 +30,13 @@ writes go through ``transaction()``, reads that must see one snapshot through
 from __future__ import annotations
 
 import json
-import os
-import socket
-import sqlite3
-import threading
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
-from contextlib import contextmanager
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from orchestrator.store import layout as paths
+from orchestrator.store.connection import Database
+from orchestrator.store.csv_import import import_trials as import_rows
 from orchestrator.store.errors import (
     CampaignBusyError,
     CampaignExistsError,
@@ -50,7 +46,11 @@ from orchestrator.store.errors import (
     UnknownCampaignError,
     UnknownTrialError,
 )
+from orchestrator.store.layout import Layout
 from orchestrator.store.migrations import migrate
+from orchestrator.store.rows import insert_campaign
+from orchestrator.store.rows import record_results as record_result_rows
+from orchestrator.store.runner_lease import claim
 from orchestrator.store.schema import (
     CAMPAIGN_STATES,
     CampaignRecord,
@@ -70,106 +70,25 @@ __all__ = [
 ]  # fmt: skip
 
 
-class Store:
+class Store(Database):
     """The SQLite store; a context manager (``with Store() as store: ...``).
 
     Args:
-        path: the database file; default ``orchestrator.store.layout.store_path()``. Its
-            directory is created if missing.
+        path: the database file; default the store of ``Layout.from_env()``. Its
+            directory is created if missing, and is the root of ``store.layout``, where
+            everything that runs on this store keeps its files.
         timeout_s: how long a writer waits for another process's lock.
     """
 
     def __init__(self, path: str | Path | None = None, *, timeout_s: float = 60.0) -> None:
-        self.path = Path(path) if path is not None else paths.store_path()
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._timeout_s = timeout_s
-        self._local = threading.local()
-        self._all: list[sqlite3.Connection] = []
-        self._lock = threading.Lock()
+        self.layout = Layout.for_store(path) if path is not None else Layout.from_env()
+        self.layout.root.mkdir(parents=True, exist_ok=True)
+        super().__init__(self.layout.store, timeout_s=timeout_s)
         try:
             migrate(self._conn(), self.path)
         except BaseException:
             self.close()
             raise
-
-    # ----------------------------------------------------------------- plumbing
-    def __enter__(self) -> Store:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
-    def close(self) -> None:
-        """Close every connection this store opened (in any thread)."""
-        with self._lock:
-            for conn in self._all:
-                conn.close()
-            self._all.clear()
-        self._local = threading.local()
-
-    def _conn(self) -> sqlite3.Connection:
-        conn: sqlite3.Connection | None = getattr(self._local, "conn", None)
-        if conn is None:
-            # Autocommit mode: transactions are explicit (BEGIN IMMEDIATE) so that
-            # readers never hold a write lock and writers never deadlock on upgrade.
-            conn = sqlite3.connect(
-                self.path, timeout=self._timeout_s, isolation_level=None, check_same_thread=False
-            )
-            conn.row_factory = sqlite3.Row
-            conn.execute("PRAGMA journal_mode=WAL")
-            conn.execute("PRAGMA synchronous=FULL")
-            conn.execute("PRAGMA foreign_keys=ON")
-            conn.execute(f"PRAGMA busy_timeout={int(self._timeout_s * 1000)}")
-            self._local.conn = conn
-            self._local.depth = 0
-            with self._lock:
-                self._all.append(conn)
-        return conn
-
-    @contextmanager
-    def transaction(self) -> Iterator[sqlite3.Connection]:
-        """One write transaction (``BEGIN IMMEDIATE``); commits on exit, rolls back on error.
-
-        Yields the calling thread's ``sqlite3.Connection`` (rows are
-        ``sqlite3.Row``). Nested calls in the same thread join the outer
-        transaction. Use it for extension tables: create them with
-        ``CREATE TABLE IF NOT EXISTS`` inside a transaction.
-        """
-        conn = self._conn()
-        if self._local.depth:
-            self._local.depth += 1
-            try:
-                yield conn
-            finally:
-                self._local.depth -= 1
-            return
-        conn.execute("BEGIN IMMEDIATE")
-        self._local.depth = 1
-        try:
-            yield conn
-        except BaseException:
-            conn.execute("ROLLBACK")
-            raise
-        else:
-            conn.execute("COMMIT")
-        finally:
-            self._local.depth = 0
-
-    @contextmanager
-    def read(self) -> Iterator[sqlite3.Connection]:
-        """One read transaction: a consistent snapshot, without the write lock (WAL).
-
-        Inside ``transaction()`` it joins the write transaction.
-        """
-        conn = self._conn()
-        if self._local.depth:
-            yield conn
-            return
-        conn.execute("BEGIN DEFERRED")
-        try:
-            yield conn
-        finally:
-            conn.execute("COMMIT")
 
     # ---------------------------------------------------------------- campaigns
     def create_campaign(
@@ -193,8 +112,6 @@ class Store:
         Raises:
             CampaignExistsError: the name is taken.
         """
-        from orchestrator.store.rows import insert_campaign
-
         with self.transaction() as conn:
             if conn.execute("SELECT 1 FROM campaigns WHERE name = ?", (name,)).fetchone():
                 raise CampaignExistsError(
@@ -285,18 +202,7 @@ class Store:
         """
         now = time.time()
         with self.transaction() as conn:
-            record = self.campaign(name)
-            held = record.runner and record.runner != runner and record.heartbeat_at
-            fresh = now - (record.heartbeat_at or 0.0) < stale_s
-            if held and fresh and _runner_alive(record.runner or "") is not False:
-                raise CampaignBusyError(
-                    f"campaign {name!r} is being run by {record.runner}",
-                    hint="watch it with `graspcamp watch`, or stop that process first",
-                )
-            conn.execute(
-                "UPDATE campaigns SET runner = ?, heartbeat_at = ? WHERE name = ?",
-                (runner, now, name),
-            )
+            claim(conn, self.campaign(name), runner, now=now, stale_s=stale_s)
 
     def heartbeat(self, name: str, runner: str) -> None:
         """Refresh the runner's lease (the scheduler calls it every few seconds)."""
@@ -350,8 +256,7 @@ class Store:
 
     def resolve(self, stored_path: str) -> Path:
         """An absolute path for a path stored relative to the store's directory."""
-        p = Path(stored_path)
-        return p if p.is_absolute() else self.path.parent / p
+        return self.layout.resolve(stored_path)
 
     def trial_origins(self, campaign: str) -> list[tuple[str, str | None, str | None, str | None]]:
         """``(policy, trained_on, training_key, node)`` of every distinct combination."""
@@ -516,10 +421,8 @@ class Store:
         A row that is already ``done`` is never touched: recording twice is a no-op.
         MCAP files must already be durable (see ``orchestrator.run.recording``).
         """
-        from orchestrator.store.rows import record_results
-
         with self.transaction() as conn:
-            return record_results(conn, results, retries)
+            return record_result_rows(conn, results, retries)
 
     def states(self, keys: Sequence[str]) -> dict[str, str]:
         """key -> state for the given keys (unknown keys are left out)."""
@@ -545,9 +448,10 @@ class Store:
             ImportRowError: a bad value, or a key that is done already or belongs to
                 another campaign (the error names the row and column).
         """
-        from orchestrator.store.csv_import import import_trials
-
-        return import_trials(self, campaign, rows, digest)
+        with self.transaction() as conn:
+            imported = import_rows(conn, campaign, rows, digest)
+            self.add_event(campaign, "import", f"{imported} records imported", digest=digest)
+        return imported
 
     # ------------------------------------------------------------ jobs, events
     def jobs(self, campaign: str) -> list[dict[str, Any]]:
@@ -593,18 +497,3 @@ class Store:
             {"id": i, "at": at, "kind": k, "message": m, "data": json.loads(d) if d else {}}
             for i, at, k, m, d in rows
         ]
-
-
-def _runner_alive(runner: str) -> bool | None:
-    """Whether a ``host:pid[:...]`` runner's process lives; None when it is on another host."""
-    host, _, rest = runner.partition(":")
-    pid = rest.partition(":")[0]
-    if host != socket.gethostname() or not pid.isdigit():
-        return None
-    try:
-        os.kill(int(pid), 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # exists, owned by someone else
-        return True
-    return True

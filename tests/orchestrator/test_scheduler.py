@@ -222,3 +222,32 @@ def test_done_campaign_finishes_without_work(store: Store) -> None:
     again = run_campaign(store, "twice")
     assert again.state == "done" and again.recorded == 0
     assert store.counts("twice")["done"] == 10
+
+
+def test_a_store_kept_elsewhere_keeps_all_its_state_beside_it(tmp_path: Path, graspcamp_home: Path) -> None:
+    """MCAP logs, artifacts, TensorBoard runs and the report of a run on a store opened at
+    a non-default path all land under that store's directory, none under $GRASPCAMP_HOME."""
+    from orchestrator.reporting import write_campaign_reports
+    from orchestrator.run.prepare import prepare_campaign
+
+    spec = tmp_path / "beside.yaml"
+    spec.write_text(
+        "name: beside\nseed: 3\nbackend: test-logged\nobjects: [navel_orange]\n"
+        "policies:\n  toy: {type: test-rl-v1, train: {objects: [navel_orange],"
+        " params: {total_timesteps: 20, checkpoint_every: 10}}}\n  calm: {type: noop-v1}\n"
+        "blocks: [{name: main, policies: [toy, calm], trials: 2}]\n"
+    )
+    root = tmp_path / "lab" / "state"
+    with Store(root / "lab.sqlite") as store:
+        assert store.layout.root == root and store.layout.store == store.path
+        prepare_campaign(store, spec_path=spec)
+        assert run_campaign(store, "beside").state == "done"
+        write_campaign_reports(store, "beside", store.layout.campaign_dir("beside"))
+        paths = [store.resolve(r["mcap_path"]) for r in map(store.trial, (r["key"] for r in store.trial_rows("beside")))]
+    assert not graspcamp_home.exists()
+    written = {p.relative_to(root).parts[:2] for p in root.rglob("*") if p.is_file()}
+    assert {("beside", "trials"), ("beside", "tensorboard"), ("beside", "report.md")} <= written
+    assert any(part[0] == "artifacts" for part in written)
+    assert all(p.is_file() and p.is_relative_to(root) for p in paths) and len(paths) == 4
+    outside = [p for p in tmp_path.rglob("*") if p.is_file() and not p.is_relative_to(root) and p != spec]
+    assert outside == []

@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from orchestrator.store.artifacts import ArtifactStore, run_jobs_in_process
+from orchestrator.run.local_training import run_jobs_in_process
+from orchestrator.store.artifacts import ArtifactStore
 from workers.policies import POLICIES
 from workers.policies.demoset import DemonstrationSet
 from workers.trial import TrainingJob, TrialSpec, run_trial

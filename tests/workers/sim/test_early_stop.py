@@ -15,7 +15,8 @@ from typing import Any
 
 import pytest
 
-from orchestrator.store.artifacts import ArtifactStore, run_jobs_in_process
+from orchestrator.run.local_training import run_jobs_in_process
+from orchestrator.store.artifacts import ArtifactStore
 from workers.mcap_log import iter_messages
 from workers.trial import TrainingJob, TrialSpec, run_trial
 
