@@ -17,7 +17,8 @@ from typing import Any
 
 from results.errors import ResultsError
 
-#: The export / record columns (TEAM.md interface 5), in order; ``orchestrator.store.sqlite`` uses these.
+#: The columns of a trial record, in order: ``TrialRecord.to_row`` writes them and the orchestrator's
+#: store exports its trials with them, so an exported CSV reads back as records column for column.
 EXPORT_COLUMNS = (
     "key",
     "campaign",

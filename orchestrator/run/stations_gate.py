@@ -1,6 +1,7 @@
-"""When may the scheduler send a trial to a hardware station? (interface 7)
+"""When may the scheduler send a trial to a hardware station?
 
-A station trial is held while no live Ray node offers the station's resource,
+The answer comes from the station side (``workers.stations.station_ready``), so the
+scheduler never talks to a driver itself. A station trial is held while no live Ray node offers the station's resource,
 or while ``workers.stations.station_ready(name)`` says the station is not ready
 (operator absent, station unhealthy). A station that lost a trial is unhealthy
 until ``station_ready`` says ok again. Checks are throttled: they may talk to

@@ -199,7 +199,8 @@ def test_emergency_stop_aborts_the_run_safely_and_requeues_it(store: Any, emulat
 
 
 def test_station_ready_says_why(ray_local: None) -> None:
-    """Interface 7, every reason in turn; the agent is started the way `worker start` does."""
+    """``station_ready`` gives each reason a station is held, in turn (no agent, no operator,
+    a lost trial, ready); the agent is started the way `worker start` does."""
     import subprocess
     import sys
 
