@@ -8,14 +8,13 @@ cancelled trials are ignored.
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from results.errors import ResultsError
+from results.errors import ResultsError, did_you_mean
 from results.records import TrialRecord
 
 GROUP_FIELDS = ("policy", "trained_on", "object", "condition", "block")
@@ -38,8 +37,8 @@ def parse_group_by(fields: str | Sequence[str]) -> tuple[str, ...]:
     out: list[str] = []
     for name in names:
         if name not in GROUP_FIELDS:
-            close = difflib.get_close_matches(name, GROUP_FIELDS, n=1)
-            hint = f"did you mean {close[0]!r}? " if close else ""
+            hint = did_you_mean(name, GROUP_FIELDS)
+            hint += " " if hint else ""
             raise ResultsError(
                 f"cannot group by {name!r}", hint=f"{hint}fields: {', '.join(GROUP_FIELDS)}"
             )

@@ -15,13 +15,12 @@ cell with transfer cells; such an ambiguity is an error that says how to name a 
 
 from __future__ import annotations
 
-import difflib
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from results.errors import ResultsError
+from results.errors import ResultsError, did_you_mean
 from results.records import TrialRecord
 from results.stats import DEFAULT_ALPHA, PairedResult, holm, mcnemar, wilcoxon_signed_rank
 
@@ -56,8 +55,8 @@ class ComparisonSpec:
             ("metric", self.metric, METRICS),
         ):
             if value not in allowed:
-                close = difflib.get_close_matches(value, allowed, n=1)
-                hint = f"did you mean {close[0]!r}? " if close else ""
+                hint = did_you_mean(value, allowed)
+                hint += " " if hint else ""
                 raise ResultsError(
                     f"comparison {self.a}:{self.b}: unknown {name} {value!r}",
                     hint=f"{hint}one of {', '.join(allowed)}",
@@ -161,8 +160,8 @@ def _side(
     mine = [r for r in records if r.policy == policy and r.state in ("done", "errored")]
     if not mine:
         policies = sorted({r.policy for r in records if r.state in ("done", "errored")})
-        close = difflib.get_close_matches(policy, policies, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
+        hint = did_you_mean(policy, policies)
+        hint += " " if hint else ""
         raise ResultsError(
             f"no finished trials of policy {policy!r}",
             hint=f"{hint}policies with finished trials: {', '.join(policies) or 'none'}",

@@ -8,12 +8,11 @@ campaign, so the store can refuse the same file twice.
 from __future__ import annotations
 
 import csv
-import difflib
 import hashlib
 import io
 from typing import Any
 
-from results.errors import ResultsError
+from results.errors import ResultsError, did_you_mean
 from results.records import (
     FIELD_PARSERS,
     FieldError,
@@ -110,10 +109,8 @@ def _check_header(header: list[str], where: str) -> list[str]:
         if name in seen:
             continue
         unknown = [n for n in names if n not in CSV_KNOWN]
-        close = [n for n in unknown if n.lower() == name] or difflib.get_close_matches(
-            name, unknown, n=1, cutoff=0.6
-        )
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = did_you_mean(name, unknown, ignore_case=True)
+        hint = f" ({hint})" if hint else ""
         errors.append(
             f"{where}: missing required column {name!r}{hint}; required: {', '.join(CSV_REQUIRED)}"
         )

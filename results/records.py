@@ -8,14 +8,13 @@ outcome fields, extras, error). The field parsers here are shared with
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from results.errors import ResultsError
+from results.errors import ResultsError, did_you_mean
 
 #: The columns of a trial record, in order: ``TrialRecord.to_row`` writes them and the orchestrator's
 #: store exports its trials with them, so an exported CSV reads back as records column for column.
@@ -210,8 +209,8 @@ def _parse_extras(raw: object) -> dict[str, Any]:
 def _parse_state(raw: object) -> str:
     text = text_value(raw) or "done"
     if text not in STATES:
-        close = difflib.get_close_matches(text, STATES, n=1)
-        hint = f" (did you mean {close[0]!r}?)" if close else ""
+        hint = did_you_mean(text, STATES)
+        hint = f" ({hint})" if hint else ""
         raise FieldError(f"unknown state {text!r}{hint}; one of {', '.join(STATES)}")
     return text
 

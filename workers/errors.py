@@ -1,6 +1,26 @@
-"""The one base exception of the ``workers`` package and its common subclasses."""
+"""The one base exception of the ``workers`` package, its common subclasses, and its one
+"did you mean"."""
 
 from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable, Sequence
+
+
+def close_matches(word: str, candidates: Iterable[str], n: int = 3) -> list[str]:
+    """The ``n`` candidates closest to ``word`` (difflib's ratio >= 0.6), closest first."""
+    return difflib.get_close_matches(word, list(candidates), n=n, cutoff=0.6)
+
+
+def _suggest(close: Sequence[str]) -> str:
+    return "did you mean " + " or ".join(repr(c) for c in close) + "?"
+
+
+def did_you_mean(word: str, candidates: Iterable[str], *, n: int = 1, choices: str = "known") -> str:
+    """``did you mean 'x'?`` over the ``n`` closest candidates, else ``<choices>: a, b, ...``."""
+    known = list(candidates)
+    close = close_matches(word, known, n)
+    return _suggest(close) if close else f"{choices}: " + ", ".join(known)
 
 
 class WorkerError(Exception):
@@ -28,7 +48,7 @@ class UnknownIdError(WorkerError, KeyError):
         self.suggestions = suggestions
         self.known = known
         if suggestions:
-            hint = "did you mean " + " or ".join(repr(s) for s in suggestions) + "?"
+            hint = _suggest(suggestions)
         else:
             hint = "known: " + ", ".join(known) if known else f"no {kind} is registered"
         super().__init__(f"unknown {kind} {id_!r}", hint=hint)

@@ -31,7 +31,6 @@ standard 6-s trial at the default 50 Hz (every control step).
 
 from __future__ import annotations
 
-import difflib
 import io
 import json
 import math
@@ -45,7 +44,7 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 from workers.mcap_schemas import (
     HAND_STATE_FIELDS,
     JSON_SCHEMAS,
@@ -312,10 +311,8 @@ class TrialLog:
         for p in primitives:
             for value, known, what in ((p.frame, FRAMES, "frame"), (p.shape, SHAPES, "shape")):
                 if value not in known:
-                    close = difflib.get_close_matches(str(value), known, n=1)
-                    hint = f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(known)
                     raise TrialLogError(f"scene primitive {p.entity!r}: unknown {what} "
-                                        f"{value!r}", hint=hint)
+                                        f"{value!r}", hint=did_you_mean(str(value), known))
             groups.setdefault((p.entity, p.frame), []).append(p)
         names = [entity for entity, _ in groups]
         entities = []

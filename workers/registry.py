@@ -7,7 +7,6 @@ through ``importlib.metadata`` entry points (``graspcamp.policies`` etc.).
 
 from __future__ import annotations
 
-import difflib
 import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -15,7 +14,7 @@ from importlib.metadata import entry_points
 from types import MappingProxyType
 from typing import Any
 
-from workers.errors import UnknownIdError, WorkerError
+from workers.errors import UnknownIdError, WorkerError, close_matches
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,8 +75,7 @@ class Registry:
             return self._entries[id_]
         except KeyError:
             known = sorted(self._entries)
-            close = difflib.get_close_matches(id_, known, n=3, cutoff=0.6)
-            raise UnknownIdError(self.kind, id_, close, known) from None
+            raise UnknownIdError(self.kind, id_, close_matches(id_, known), known) from None
 
     def metadata(self, id_: str) -> Mapping[str, Any]:
         """Declared metadata; a plugin's comes from its target's ``metadata`` attribute."""

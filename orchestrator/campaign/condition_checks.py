@@ -14,9 +14,10 @@ from typing import Any
 from pydantic import ValidationError
 
 from orchestrator.campaign.conditions import TooComplexToCount, count_combinations, value_key
-from orchestrator.campaign.errors import SpecIssue, did_you_mean, issue, unknown
+from orchestrator.campaign.errors import SpecIssue, issue, unknown
 from orchestrator.campaign.models import Conditions, Randomization, Sim
 from orchestrator.campaign.validation import describe_error
+from orchestrator.errors import did_you_mean
 
 MAX_COMBINATIONS = 1_000_000
 """Condition combinations of one block; counted by arithmetic, so refusing costs nothing."""

@@ -9,12 +9,11 @@ of the error is one line (the first problem and how many more), which is what
 
 from __future__ import annotations
 
-import difflib
 import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 
-from orchestrator.errors import GraspcampError
+from orchestrator.errors import GraspcampError, did_you_mean
 
 # A field path: mapping keys (str) and list indices (int), from the document root.
 FieldPath = tuple[str | int, ...]
@@ -33,18 +32,6 @@ def format_path(path: Sequence[str | int]) -> str:
         else:
             out += f"[{part!r}]"
     return out or "<root>"
-
-
-def did_you_mean(word: str, candidates: Iterable[str]) -> str:
-    """A ``did you mean 'x'?`` hint, or the list of choices when nothing is close."""
-    known = sorted(set(candidates))
-    close = difflib.get_close_matches(word, known, n=3, cutoff=0.6)
-    if close:
-        return "did you mean " + " or ".join(repr(c) for c in close) + "?"
-    if not known:
-        return ""
-    shown = ", ".join(known[:12]) + (", ..." if len(known) > 12 else "")
-    return f"expected one of: {shown}"
 
 
 @dataclass(frozen=True, slots=True)

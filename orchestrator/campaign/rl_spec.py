@@ -15,8 +15,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from orchestrator.campaign.errors import SpecIssue, did_you_mean, issue
+from orchestrator.campaign.errors import SpecIssue, issue
 from orchestrator.campaign.models import CampaignFields
+from orchestrator.errors import did_you_mean
 from workers.errors import UnknownIdError
 from workers.policies import POLICIES
 

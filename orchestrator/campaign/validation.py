@@ -17,7 +17,7 @@ from typing import Any, TypeVar
 
 from pydantic import BaseModel, ValidationError
 
-from orchestrator.campaign.errors import FieldPath, SpecError, SpecIssue, did_you_mean
+from orchestrator.campaign.errors import FieldPath, SpecError, SpecIssue
 from orchestrator.campaign.models import (
     BACKEND_PATTERN,
     CAMPAIGN_NAME_PATTERN,
@@ -25,6 +25,7 @@ from orchestrator.campaign.models import (
     CampaignFields,
 )
 from orchestrator.campaign.yaml_source import SourceDocument
+from orchestrator.errors import did_you_mean
 
 Spec = TypeVar("Spec", bound=CampaignFields)
 

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Sequence
 
-from orchestrator.errors import GraspcampError
+from orchestrator.errors import GraspcampError, did_you_mean
 
 
 class StoreError(GraspcampError):
@@ -16,11 +15,8 @@ class UnknownCampaignError(StoreError, KeyError):
     """No campaign of that name; the hint lists close names."""
 
     def __init__(self, name: str, known: Sequence[str]) -> None:
-        close = difflib.get_close_matches(name, list(known), n=3, cutoff=0.6)
-        if close:
-            hint = "did you mean " + " or ".join(repr(c) for c in close) + "?"
-        else:
-            hint = "see `graspcamp list`" if known else "no campaign has been run yet"
+        otherwise = "see `graspcamp list`" if known else "no campaign has been run yet"
+        hint = did_you_mean(name, known, otherwise=otherwise)
         super().__init__(f"unknown campaign {name!r}", hint=hint)
         self.name = name
 

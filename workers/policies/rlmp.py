@@ -42,7 +42,7 @@ from typing import Any
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 from workers.policies.rlmp_control import (
     FingerMotors,
     FixedGrip,
@@ -71,16 +71,10 @@ SLIP_STABLE_MM = 5.0  # the hold counts as stable while the object moved less th
 
 
 def _hyper(job_hyper: Mapping[str, Any]) -> dict[str, Any]:
-    import difflib
-
     out = dict(HYPER_DEFAULTS)
     for k, v in job_hyper.items():
         if k not in HYPER_DEFAULTS:
-            close = difflib.get_close_matches(str(k), list(HYPER_DEFAULTS), n=1)
-            raise WorkerError(
-                f"rlmp train.params: unknown key {k!r}",
-                hint=f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(HYPER_DEFAULTS),
-            )
+            raise WorkerError(f"rlmp train.params: unknown key {k!r}", hint=did_you_mean(str(k), HYPER_DEFAULTS))
         out[k] = v
     for k in ("operators", "demos_per_operator", "total_timesteps", "checkpoint_every", "decision_every",
               "dcnn_grasps"):

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 
 PARAMS = {"contact_threshold_g": 0.5, "window_samples": 30, "reject_dps": 15.0}
 SCENE = "soft_handover"
@@ -36,12 +36,8 @@ SCENE = "soft_handover"
 def _params(params: Mapping[str, Any]) -> dict[str, float]:
     unknown = sorted(set(params) - set(PARAMS))
     if unknown:
-        import difflib
-
-        close = difflib.get_close_matches(unknown[0], list(PARAMS), n=1)
         raise WorkerError(
-            f"touch primitives: unknown parameter(s) {unknown}",
-            hint=f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(PARAMS),
+            f"touch primitives: unknown parameter(s) {unknown}", hint=did_you_mean(unknown[0], PARAMS)
         )
     out = {**PARAMS, **params}
     if int(out["window_samples"]) != 30:

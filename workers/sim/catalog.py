@@ -16,14 +16,13 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import difflib
 import math
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from workers.errors import UnknownIdError, WorkerError
+from workers.errors import UnknownIdError, WorkerError, close_matches, did_you_mean
 from workers.registry import Registry
 
 SHAPES: dict[str, int] = {"sphere": 1, "ellipsoid": 3, "box": 3, "cylinder": 2, "capsule": 2}
@@ -226,10 +225,7 @@ def _coerce(id_: str, name: str, value: Any) -> Any:
 
 
 def _unknown_field(id_: str, name: str, allowed: tuple[str, ...]) -> CatalogError:
-    close = difflib.get_close_matches(name, allowed, n=3, cutoff=0.6)
-    hint = ("did you mean " + " or ".join(repr(c) for c in close) + "?") if close else (
-        "fields: " + ", ".join(allowed)
-    )
+    hint = did_you_mean(name, allowed, n=3, choices="fields")
     return CatalogError(f"object {id_!r}: unknown field {name!r}", hint=hint)
 
 
@@ -404,8 +400,7 @@ def get_object(id_: str, overrides: Mapping[str, Any] | None = None) -> ObjectSp
             spec = _plugin_spec(id_)
         else:
             known = object_ids()
-            close = difflib.get_close_matches(id_, known, n=3, cutoff=0.6)
-            raise UnknownIdError("object", id_, close, known)
+            raise UnknownIdError("object", id_, close_matches(id_, known), known)
     return apply_overrides(spec, overrides)
 
 

@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 from workers.sim.hands import Hand, ReflexHand
 
 PHASES = ("approach", "grasp", "lift", "transport", "place", "release")
@@ -87,14 +87,11 @@ class PlanOptions:
         """Validated options from a campaign's plain mapping (unknown keys raise)."""
         if not data:
             return cls()
-        import difflib
-
         allowed = [f for f in cls.__dataclass_fields__]
         values: dict[str, Any] = {}
         for k, v in data.items():
             if k not in allowed:
-                close = difflib.get_close_matches(str(k), allowed, n=2)
-                hint = f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(allowed)
+                hint = did_you_mean(str(k), allowed)
                 raise WorkerError(f"sim.plan: unknown option {k!r}", hint=hint)
             values[k] = tuple(v) if k == "place_offset_m" else v
         if "timing" in values:

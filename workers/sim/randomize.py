@@ -10,7 +10,6 @@ The field names are the campaign spec's (``orchestrator.campaign.spec.Randomizat
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields, replace
@@ -18,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 from workers.sim.catalog import ObjectSpec
 
 
@@ -60,8 +59,7 @@ class Randomization:
         values: dict[str, Any] = {}
         for key, value in data.items():
             if key not in names:
-                close = difflib.get_close_matches(str(key), names, n=2)
-                hint = f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(names)
+                hint = did_you_mean(str(key), names)
                 raise RandomizationError(f"randomization: unknown field {key!r}", hint=hint)
             if key in ("density_scale", "sensor_noise"):
                 values[key] = _range(key, value, positive=key == "density_scale")

@@ -19,14 +19,13 @@ trial), keyed by everything their constructor takes; each trial resets one.
 
 from __future__ import annotations
 
-import difflib
 import json
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import fields
 from typing import TYPE_CHECKING, Any, Literal
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 from workers.registry import Registry
 from workers.sim.randomize import Randomization
 from workers.trial import Outcome, TrialSpec
@@ -53,8 +52,7 @@ def sim_settings(spec: TrialSpec) -> dict[str, Any]:
     settings = dict(SIM_DEFAULTS)
     for key, value in spec.sim.items():
         if key not in SIM_DEFAULTS:
-            close = difflib.get_close_matches(str(key), list(SIM_DEFAULTS), n=1)
-            hint = f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(SIM_DEFAULTS)
+            hint = did_you_mean(str(key), SIM_DEFAULTS)
             raise WorkerError(f"trial {spec.key}: unknown sim setting {key!r}", hint=hint)
         settings[key] = value
     for key, value in spec.condition.items():

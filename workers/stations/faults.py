@@ -18,10 +18,10 @@ Trials are counted by the controller's resets, from 1; steps within a trial from
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from typing import Any
 
+from workers.errors import did_you_mean
 from workers.stations.protocol import StationConfigError
 
 KINDS: dict[str, dict[str, type]] = {
@@ -73,8 +73,7 @@ def parse_fault(text: str) -> Fault:
     """Parse ``KIND:key=value,...``; errors name the bad part and suggest fixes."""
     kind, _, rest = text.strip().partition(":")
     if kind not in KINDS:
-        close = difflib.get_close_matches(kind, list(KINDS), n=1)
-        hint = f"did you mean {close[0]!r}?" if close else "kinds: " + ", ".join(KINDS)
+        hint = did_you_mean(kind, KINDS, choices="kinds")
         raise StationConfigError(f"fault {text!r}: unknown kind {kind!r}", hint=hint)
     fields = KINDS[kind]
     values: dict[str, Any] = dict(DEFAULTS[kind])
@@ -83,8 +82,7 @@ def parse_fault(text: str) -> Fault:
         if not eq:
             raise StationConfigError(f"fault {text!r}: {part!r} is not key=value")
         if key not in fields:
-            close = difflib.get_close_matches(key, list(fields), n=1)
-            hint = f"did you mean {close[0]!r}?" if close else "keys: " + ", ".join(fields)
+            hint = did_you_mean(key, fields, choices="keys")
             raise StationConfigError(f"fault {text!r}: unknown key {key!r} for {kind}", hint=hint)
         try:
             values[key] = fields[key](raw)

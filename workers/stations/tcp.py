@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
-from workers.errors import StationLostError
+from workers.errors import StationLostError, did_you_mean
 from workers.stations.faults import TYPE_NAMES
 from workers.stations.lease import StationLease
 from workers.stations.protocol import (
@@ -53,13 +53,10 @@ MAX_RUN_FACTOR = 3.0
 
 def parse_options(name: str, options: Mapping[str, Any]) -> dict[str, Any]:
     """Typed options with defaults; unknown or malformed ones raise ``StationConfigError``."""
-    import difflib
-
     out = dict(DEFAULTS)
     for key, raw in options.items():
         if key not in OPTIONS:
-            close = difflib.get_close_matches(key, list(OPTIONS), n=1)
-            hint = f"did you mean {close[0]!r}?" if close else "options: " + ", ".join(OPTIONS)
+            hint = did_you_mean(key, OPTIONS, choices="options")
             raise StationConfigError(f"station {name!r}: unknown tcp-v1 option {key!r}", hint=hint)
         try:
             out[key] = OPTIONS[key](raw)

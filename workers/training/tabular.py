@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 
 ALGORITHMS = ("qlearning", "sarsa")
 # The paper's two hand-designed initial tables (Sec. 4.3), rows = states, columns = actions.
@@ -51,16 +51,10 @@ class TabularConfig:
 
     @classmethod
     def from_mapping(cls, algorithm: str, params: Mapping[str, Any]) -> TabularConfig:
-        import difflib
-
         known = ("gamma", "alpha", "epsilon", "adaptive_alpha", "q_init", "torque_step_nm", "decision_every")
         for k in params:
             if k not in known:
-                close = difflib.get_close_matches(str(k), known, n=1)
-                raise WorkerError(
-                    f"rlmp policy params: unknown key {k!r}",
-                    hint=f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(known),
-                )
+                raise WorkerError(f"rlmp policy params: unknown key {k!r}", hint=did_you_mean(str(k), known))
         cfg = cls(
             algorithm=algorithm,
             gamma=float(params.get("gamma", 0.3)),

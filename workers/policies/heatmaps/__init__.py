@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 
 FINGERS = ("f1", "f2", "thumb")
 N_PROXIMAL = 5
@@ -183,12 +183,9 @@ def load_heatmap_file(path: str | Path, object_id: str | None = None) -> np.ndar
         return rows[object_id]
     if len(rows) == 1 and object_id is None:
         return next(iter(rows.values()))
-    import difflib
-
-    close = difflib.get_close_matches(object_id or "", list(rows), n=2)
     raise HeatmapError(
         f"{where}: no heat-map row for object {object_id!r}",
-        hint=("did you mean " + " or ".join(map(repr, close)) + "?") if close else "rows: " + ", ".join(rows),
+        hint=did_you_mean(object_id or "", rows, n=2, choices="rows"),
     )
 
 

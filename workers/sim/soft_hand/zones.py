@@ -78,14 +78,12 @@ BUMPS: dict[str, Zone] = {
 
 def zone(name: str) -> Zone:
     """The zone or bump called ``name``; a located error lists the known ones."""
-    from workers.errors import UnknownIdError
+    from workers.errors import UnknownIdError, close_matches
 
     found = ZONES.get(name) or BUMPS.get(name)
     if found is None:
-        import difflib
-
         known = [*ZONES, *BUMPS]
-        raise UnknownIdError("contact zone", name, difflib.get_close_matches(name, known, n=2), known)
+        raise UnknownIdError("contact zone", name, close_matches(name, known, n=2), known)
     return found
 
 
