@@ -24,7 +24,7 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 FULL = ROOT / "campaigns" / "seed003_spaghetti.yaml"
-REFERENCE = ROOT / "campaigns" / "seed003_spaghetti.reference.json"
+REFERENCE = ROOT / "campaigns" / "reference" / "seed003_spaghetti.yaml"
 
 
 def measure_cost(grasps: int, seed: int = 0) -> dict[str, float]:
@@ -190,9 +190,10 @@ def report(rows: list[dict[str, Any]], cost: dict[str, float], trained: list[dic
         weight_histogram,
         weight_table,
     )
+    from results.reference_file import load_reference
 
     done = [r for r in rows if r["status"] == "done"]
-    reference = json.loads(REFERENCE.read_text())
+    reference = load_reference(REFERENCE)
     evaluation = [r for r in done if r["block"] == "evaluation"]
     general = [r for r in done if r["block"] == "generalization"]
     table = weight_table(evaluation, 50.0, 5.0) + weight_table(general, 50.0, 5.0, by_trial_set=False)

@@ -3,14 +3,11 @@
 :func:`crosstab` counts finished trials by two fields (e.g. the ``contact`` axis
 of the condition x ``object``) with both margins and the total. A reference is
 either another campaign's table (:func:`compare_tables`, cell by cell: a
-simulated campaign against a lab's imported one) or a published margins file
+simulated campaign against a lab's imported one) or the margins a paper prints
 (:func:`load_reference`, :func:`compare_with_reference`), since papers often
-print only the margins, as seed 004 does::
-
-    total: {successes: 1645, trials: 1914}
-    by_contact: {D1: {successes: 58, failures: 8}, ...}
-    by_object:  {screwdriver: {successes: 71, failures: 16}, ...}
-    # optional, when the paper prints cells: by_cell: {D1: {screwdriver: {...}}}
+print only the margins, as seed 004 does: the sections of its reference file
+(:mod:`results.reference_file`) marked ``margin: contact`` / ``margin: object``,
+whose findings carry ``{successes: 58, failures: 8}``.
 
 Each compared entry shows both rates, their difference, the Wilson interval of
 ours and Fisher's exact p of the 2x2 table (ours vs theirs); the summary adds the
@@ -22,11 +19,14 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from results.aggregate import wilson_interval
 from results.errors import ResultsError
 from results.records import TrialRecord
+
+if TYPE_CHECKING:
+    from results.reference_file import Reference as PaperReference
 
 RECORD_FIELDS = ("policy", "object", "block", "trained_on")
 
@@ -140,54 +140,39 @@ class Reference:
     extra: Mapping[str, Any] = field(default_factory=dict)
 
 
-def _tally(value: Any, where: str) -> Tally:
-    if not isinstance(value, Mapping):
-        raise ResultsError(f"{where}: expected {{successes: S, failures: F}} (or trials: N)",
-                           hint="write e.g. {successes: 58, failures: 8}")
-    try:
-        s = int(value["successes"])
-        n = int(value["trials"]) if "trials" in value else s + int(value["failures"])
-    except (KeyError, TypeError, ValueError) as e:
-        raise ResultsError(f"{where}: needs integer successes and failures (or trials)",
-                           hint="write e.g. {successes: 58, failures: 8}") from e
-    if s < 0 or n < s:
-        raise ResultsError(f"{where}: {s} successes out of {n} trials is impossible")
-    return Tally(s, n)
+def crosstab_reference(ref: PaperReference) -> Reference:
+    """The margins of a paper's two-way table from its reference file's ``margin`` sections.
+
+    Each finding with counts (``successes`` / ``failures``) of a section with ``margin: F``
+    is the paper's entry ``F = finding id``; ``margin: total`` gives the total, and when the
+    paper prints no total count the total is the sum of a margin (Table II's 1645 / 1914).
+
+    Raises:
+        ResultsError: no section of the file carries a margin with counts.
+    """
+    margins: dict[str, dict[str, Tally]] = {}
+    total: Tally | None = None
+    for section, finding in ref.findings():
+        count = finding.paper.count
+        if section.margin is None or count is None:
+            continue
+        if section.margin == "total":
+            total = Tally(*count)
+        else:
+            margins.setdefault(section.margin, {})[finding.id] = Tally(*count)
+    if not margins and total is None:
+        raise ResultsError(f"{ref.path}: no section with a margin and counts",
+                           hint="mark a section `margin: FIELD` and give its findings successes and failures")
+    if total is None:
+        total = _sum(next(iter(margins.values())).values())
+    return Reference(ref.path, total, margins)
 
 
 def load_reference(path: str | Path) -> Reference:
-    """Read a margins file (see the module docstring); errors name the file and the entry."""
-    import yaml
+    """The two-way table margins of a reference file (see :func:`crosstab_reference`)."""
+    from results.reference_file import load_reference as load_file
 
-    path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except FileNotFoundError as e:
-        raise ResultsError(f"{path}: no such reference file") from e
-    except yaml.YAMLError as e:
-        mark = getattr(e, "problem_mark", None)
-        line = f":{mark.line + 1}" if mark is not None else ""
-        raise ResultsError(f"{path}{line}: not valid YAML ({getattr(e, 'problem', e)})") from e
-    if not isinstance(data, Mapping):
-        raise ResultsError(f"{path}: a reference file is a mapping with total and by_<field> entries")
-    margins: dict[str, dict[str, Tally]] = {}
-    cells: dict[tuple[str, str], Tally] = {}
-    for key, value in data.items():
-        if key == "by_cell":
-            for a, row in (value or {}).items():
-                for b, t in (row or {}).items():
-                    cells[(str(a), str(b))] = _tally(t, f"{path}: by_cell.{a}.{b}")
-        elif str(key).startswith("by_"):
-            name = str(key)[3:]
-            if not isinstance(value, Mapping):
-                raise ResultsError(f"{path}: {key} must map each {name} to its counts")
-            margins[name] = {str(k): _tally(v, f"{path}: {key}.{k}") for k, v in value.items()}
-    total = _tally(data["total"], f"{path}: total") if "total" in data else None
-    extra = {k: v for k, v in data.items() if k != "total" and not str(k).startswith("by_")}
-    if total is None and not margins and not cells:
-        raise ResultsError(f"{path}: no total, by_<field> or by_cell entry",
-                           hint="see results/crosstab.py for the format")
-    return Reference(str(path), total, margins, cells, extra)
+    return crosstab_reference(load_file(path))
 
 
 @dataclass(frozen=True, slots=True)

@@ -32,6 +32,7 @@ PLOT_TITLES = {
     "scores.png": "Prehensile and quality scores per policy",
     "learning_curves.png": "Learning curves per policy variant: mean across training seeds, "
     "band the 95% bootstrap interval of the mean",
+    "reference.png": "The paper's figures drawn from our trials (dots: trials; line: mean per setting)",
 }
 
 PREHENSILE_LABELS = (

@@ -19,7 +19,10 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from results.reference_file import Reference
 
 
 @dataclass(frozen=True, slots=True)
@@ -143,16 +146,19 @@ def paired_error_test(
     return PairedErrorTest(a, b, len(shared), mean(ea), mean(eb), stat, p)
 
 
-def beside_reference(rows: Sequence[WeightRow], reference: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """Each paper row (Tables 3 and 4 of the reference file) with ours for the same cell."""
+def beside_reference(rows: Sequence[WeightRow], reference: Reference) -> list[dict[str, Any]]:
+    """Each grasped-weight mean of the paper (its reference file's ``mean`` findings of
+    ``grasped_weight_g``: Tables 3 and 4) with our row for the same cell, or None."""
     ours = {(r.policy, r.object, r.trial_set): r for r in rows}
     out = []
-    for ref in reference.get("table3", []):
-        key = (ref["policy"], "spaghetti", str(ref["trial_set"]))
-        out.append({"table": 3, **ref, "ours": ours.get(key)})
-    for ref in reference.get("table4", []):
-        key = (ref["policy"], ref["object"], "all")
-        out.append({"table": 4, **ref, "ours": ours.get(key)})
+    for section, f in reference.findings():
+        if f.ours.metric != "mean" or f.ours.field != "grasped_weight_g" or f.paper.mean is None:
+            continue
+        obj = (f.ours.objects or ("spaghetti",))[0]
+        tset = str((f.ours.condition or {}).get("trial_set", "all"))
+        out.append({"table": section.where.table or section.id, "policy": f.ours.policy, "object": obj,
+                    "trial_set": tset, "mean_g": f.paper.mean, "sd_g": f.paper.sd,
+                    "percent_error": f.paper.percent_error, "ours": ours.get((str(f.ours.policy), obj, tset))})
     return out
 
 
@@ -174,11 +180,11 @@ def markdown_report(
                   "| table | policy | cell | paper mean +- SD (g), % error | ours mean +- SD (g), % error |",
                   "|---|---|---|---|---|"]
     for ref in reference:
-        cell = f"trial {ref['trial_set']}" if ref["table"] == 3 else ref["object"]
+        cell = f"trial {ref['trial_set']}" if ref["trial_set"] != "all" else ref["object"]
         o = ref["ours"]
         mine = f"{o.mean_g:.1f} +- {o.sd_g:.1f}, {o.percent_error:.1f}% (n={o.n})" if o else "not run"
         lines.append(f"| {ref['table']} | {ref['policy']} | {cell} | "
-                     f"{ref['mean_g']:.1f} +- {ref['sd_g']:.1f}, {ref['percent_error']:.1f}% | {mine} |")
+                     f"{ref['mean_g']:.1f} +- {ref['sd_g'] or 0:.1f}, {ref['percent_error'] or 0:.1f}% | {mine} |")
     bins = [f"{edges[i]:g}-{edges[i + 1]:g}" for i in range(len(edges) - 1)]
     lines += ["", "Grasped weight histogram (g):", "", "| policy | " + " | ".join(bins) + " |",
               "|---|" + "---|" * len(bins)]

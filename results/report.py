@@ -10,11 +10,17 @@ The JSON form is a contract scripts rely on; its keys are exactly::
      "transfer": [{"policy", "trained_on", "object", "n", "rate"}],
      "training": [{"policy", "runs", "seeds", "finished", "timesteps",
                    "final_return_mean", "final_return_std", "final_return_iqm", "iqm_ci",
-                   "final_success_rate"}]}
+                   "final_success_rate"}],
+     "reference": null | {"file", "paper", "text", "verdicts": {<verdict>: count},
+                          "findings": [{"section", "id", "claim", "where", "line", "quote", "paper",
+                                        "metric", "ours", "ci_low", "ci_high", "n", "sd",
+                                        "verdict", "why"}]},
+     "provenance": {...}}
 
 ``training`` has one row per RL policy variant across its training seeds (see
 ``results.learning``): seed 002's Table 1 form plus the IQM with its 95%
-stratified-bootstrap interval.
+stratified-bootstrap interval. ``reference`` is the paper's published numbers beside
+ours with a verdict each (``results.reference_check``), null for a campaign without one.
 
 Undefined figures (a rate of zero trials, a z with no non-zero difference) are ``null``,
 never NaN. Markdown and HTML add what a reader needs beyond it: the normal-approximation
@@ -42,8 +48,16 @@ from results.compare import Comparison, ComparisonSpec, compare_all
 from results.learning import TrainingRun, final_return_table, learning_curve_plot
 from results.plots import PLOT_TITLES
 from results.portioning import campaign_section
-from results.published import PublishedRow, published_rows, published_table
 from results.records import TrialRecord
+from results.reference_file import Reference
+from results.reference_report import (
+    PLOT_NAME,
+    ReferencePart,
+    build_reference_part,
+    html_parts,
+    markdown_lines,
+    reference_plot,
+)
 from results.stats import DEFAULT_ALPHA
 
 FORMATS = ("md", "html", "json")
@@ -86,7 +100,8 @@ class Report:
     provenance: Mapping[str, Any] = field(default_factory=dict)
     """What made the numbers (versions, commit, spec hash, artifact keys, nodes); see
     ``orchestrator.reporting.campaign_provenance``. Empty for records of unknown origin."""
-    published: tuple[PublishedRow, ...] = ()  # the paper's figures beside ours (not in the JSON)
+    reference: ReferencePart | None = None
+    """The paper's published numbers beside ours (``results.reference_report``)."""
 
 
 def build_report(
@@ -97,14 +112,14 @@ def build_report(
     notes: Sequence[str] = (),
     training_runs: Sequence[TrainingRun] = (),
     provenance: Mapping[str, Any] | None = None,
-    reference: Mapping[str, Any] | None = None,
+    reference: Reference | None = None,
 ) -> Report:
     """Aggregate, compare and tabulate the transfer matrices of one campaign's trials.
 
     ``notes`` are shown first (e.g. where the comparisons came from); ``training_runs``
     are the learning curves of the campaign's RL jobs; ``provenance`` is carried to
-    every form of the report as given; ``reference`` is a paper's published figures
-    (:func:`results.published.load_reference`), shown beside ours.
+    every form of the report as given; ``reference`` is the paper's published numbers
+    (:func:`results.reference_file.load_reference`), checked against ours.
 
     Raises:
         ResultsError: a bad grouping, or (with ``plan.strict``) a comparison that cannot run.
@@ -149,7 +164,8 @@ def build_report(
         training_runs=tuple(training_runs),
         training=tuple(final_return_table(training_runs)),
         provenance=dict(provenance or {}),
-        published=tuple(published_rows(reference, records, comparisons)) if reference else (),
+        reference=None if reference is None
+        else build_reference_part(reference, records, comparisons, training_runs),
     )
 
 
@@ -162,6 +178,7 @@ def report_json(report: Report) -> dict[str, Any]:
         "comparisons": [c.as_dict() for c in report.comparisons],
         "transfer": [t.as_dict() for t in report.transfer],
         "training": [dict(t) for t in report.training],
+        "reference": None if report.reference is None else report.reference.as_dict(),
         "provenance": dict(report.provenance),
     }
 
@@ -410,10 +427,9 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
         out += [f"- {n}" for n in _comparison_notes(report)]
         method = _method_note(report)
         out += ["", method, ""] if method else [""]
-    if report.published:
-        out += ["## Published beside ours", ""]
-        out += _md_table(*published_table(report.published))
-        out.append("")
+    if report.reference is not None:
+        out += ["## The paper beside ours", ""]
+        out += markdown_lines(report.reference, images.get(PLOT_NAME))
     out += ["## Success rates", ""]
     if "success_rates.png" in images:
         out += [f"![{PLOT_TITLES['success_rates.png']}]({images['success_rates.png']})", ""]
@@ -502,8 +518,9 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
         method = _method_note(report)
         if method:
             parts.append(f"<p><small>{html.escape(method)}</small></p>")
-    if report.published:
-        parts += ["<h2>Published beside ours</h2>", _html_table(*published_table(report.published), keys=2)]
+    if report.reference is not None:
+        parts.append("<h2>The paper beside ours</h2>")
+        parts += html_parts(report.reference, _figure(PLOT_NAME, plots.get(PLOT_NAME)))
     parts += [
         "<h2>Success rates</h2>",
         _figure("success_rates.png", plots.get("success_rates.png")),
@@ -529,19 +546,29 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
     return "\n".join(p for p in parts if p)
 
 
+def report_plots(report: Report) -> dict[str, bytes]:
+    """Every plot of the report that has data, by file name (``PLOT_TITLES``' names)."""
+    from results.plots import render_plots
+
+    plots = render_plots(report.records, report.transfer)
+    if report.training_runs:
+        curves = learning_curve_plot(report.training_runs)
+        if curves is not None:
+            plots["learning_curves.png"] = curves
+    if report.reference is not None:
+        drawn = reference_plot(report.reference, report.records)
+        if drawn is not None:
+            plots[PLOT_NAME] = drawn
+    return plots
+
+
 def render_files(report: Report, formats: Sequence[str] = FORMATS) -> dict[str, bytes]:
     """Every output file of a report, by file name: ``report.md`` (linking the PNGs next to it),
     ``report.html`` (PNGs embedded), ``report.json`` and the PNGs themselves.
 
     The plots are drawn once and shared by the Markdown and HTML forms.
     """
-    from results.plots import render_plots
-
-    plots = render_plots(report.records, report.transfer) if {"md", "html"} & set(formats) else {}
-    if plots is not None and {"md", "html"} & set(formats) and report.training_runs:
-        curves = learning_curve_plot(report.training_runs)
-        if curves is not None:
-            plots["learning_curves.png"] = curves
+    plots = report_plots(report) if {"md", "html"} & set(formats) else {}
     files: dict[str, bytes] = {}
     if "md" in formats:
         files["report.md"] = render_markdown(report, {name: name for name in plots}).encode()

@@ -37,11 +37,20 @@ def test_table_counts_cells_and_margins_of_finished_trials_in_natural_order() ->
         crosstab(_records(PATTERN), "zone", "object")
 
 
-def test_reference_margins_are_compared_where_the_table_has_them(tmp_path: Path) -> None:
+def _margins_file(tmp_path: Path, rows: str) -> Path:
     ref = tmp_path / "ref.yaml"
-    ref.write_text("total: {successes: 80, trials: 100}\n"
-                   "by_contact: {D1: {successes: 9, failures: 1}, D2: {successes: 10, failures: 0},"
-                   " P8: {successes: 1, failures: 9}}\n")
+    ref.write_text("paper: p\ncampaigns: [c]\nsections:\n"
+                   "  - {id: all, title: t, margin: total, ours: {metric: success_rate, policy: primitives},\n"
+                   "     findings: [{id: all, quote: '80 of 100', paper: {successes: 80, trials: 100}}]}\n"
+                   "  - id: zones\n    title: by zone\n    margin: contact\n"
+                   "    ours: {metric: success_rate, policy: primitives}\n    findings:\n" + rows)
+    return ref
+
+
+def test_reference_margins_are_compared_where_the_table_has_them(tmp_path: Path) -> None:
+    ref = _margins_file(tmp_path, "".join(
+        f"      - {{id: {z}, quote: '{z} {s} {f}', paper: {{successes: {s}, failures: {f}}}, ours: {{condition: {{contact: {z}}}}}}}\n"
+        for z, s, f in (("D1", 9, 1), ("D2", 10, 0), ("P8", 1, 9))))
     tab = crosstab(_records(PATTERN), "contact", "object")
     cmp = compare_with_reference(tab, load_reference(ref))
     keys = [c.key for c in cmp.margins["contact"]]
@@ -52,13 +61,21 @@ def test_reference_margins_are_compared_where_the_table_has_them(tmp_path: Path)
     assert render_json(tab, (cmp,))["comparisons"][0]["total"]["theirs"]["n"] == 100
 
 
-def test_a_bad_reference_names_the_file_and_entry(tmp_path: Path) -> None:
-    ref = tmp_path / "bad.yaml"
-    ref.write_text("by_contact:\n  D1: {successes: 9}\n")
-    with pytest.raises(ResultsError, match=r"bad.yaml: by_contact.D1: needs integer successes"):
+def test_the_shipped_table_ii_sums_to_the_papers_1914_handovers() -> None:
+    ref = load_reference(Path(__file__).resolve().parents[2] / "campaigns" / "reference" / "seed004_touch_primitives.yaml")
+    assert ref.total is not None and (ref.total.successes, ref.total.n) == (1645, 1914)
+    for name in ("contact", "object"):
+        margin = ref.margins[name]
+        assert sum(t.successes for t in margin.values()) == 1645 and sum(t.n for t in margin.values()) == 1914
+    assert len(ref.margins["contact"]) == 29 and len(ref.margins["object"]) == 22
+
+
+def test_a_bad_reference_names_the_file_line_and_entry(tmp_path: Path) -> None:
+    ref = _margins_file(tmp_path, "      - {id: D1, quote: q, paper: {successes: 9}}\n")
+    with pytest.raises(ResultsError, match=r"ref.yaml:11: sections\[1\].findings\[0\].paper: successes needs failures"):
         load_reference(ref)
-    ref.write_text("by_contact: {D1: {successes: 9, trials: 3}}\n")
-    with pytest.raises(ResultsError, match="9 successes out of 3 trials is impossible"):
+    ref = _margins_file(tmp_path, "      - {id: D1, quote: q, paper: {successes: 9, trials: 3}}\n")
+    with pytest.raises(ResultsError, match="9 successes out of 3 trials"):
         load_reference(ref)
 
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
@@ -10,8 +9,9 @@ import pytest
 from scipy.stats import wilcoxon
 
 from results.portioning import beside_reference, paired_error_test, weight_histogram, weight_table
+from results.reference_file import load_reference
 
-REFERENCE = Path(__file__).resolve().parents[2] / "campaigns" / "seed003_spaghetti.reference.json"
+REFERENCE = Path(__file__).resolve().parents[2] / "campaigns" / "reference" / "seed003_spaghetti.yaml"
 
 
 def _records() -> list[dict]:
@@ -64,7 +64,7 @@ def test_paired_error_test_matches_scipy_on_shared_scenes() -> None:
 
 
 def test_reference_rows_stand_beside_ours() -> None:
-    reference = json.loads(REFERENCE.read_text())
+    reference = load_reference(REFERENCE)
     rows = weight_table(_records(), 50.0, 5.0)
     side = beside_reference(rows, reference)
     assert len(side) == 7 and side[0]["mean_g"] == pytest.approx(50.2408)

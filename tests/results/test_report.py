@@ -58,7 +58,8 @@ def _png_size(data: bytes) -> tuple[int, int]:
 def test_json_has_exactly_the_contract_keys(report: Report) -> None:
     data = json.loads(render_json(report))
     assert set(data) == {"campaign", "group_by", "cells", "comparisons", "transfer", "training",
-                         "provenance"}
+                         "reference", "provenance"}
+    assert data["reference"] is None  # built without the paper's reference file
     assert data["campaign"] == "lfd_food"
     assert data["group_by"] == ["policy", "trained_on", "object", "condition"]
     for cell in data["cells"]:
