@@ -20,6 +20,7 @@ if TYPE_CHECKING:
     from results.compare import ComparisonSpec
     from results.learning import TrainingRun
     from results.records import TrialRecord
+    from results.reference_file import Reference
     from results.report import AnalysisPlan, Report
 
 # write_campaign_reports' keys: the three forms, then one per plot (file name without .png).
@@ -141,7 +142,7 @@ def build_campaign_report(
     return build_report(
         campaign, campaign_records(store, campaign), plan, notes=notes,
         training_runs=training_runs(store, campaign), provenance=campaign_provenance(store, campaign),
-        reference=published_reference(campaign),
+        reference=campaign_reference(campaign),
     )
 
 
@@ -196,19 +197,20 @@ def write_tensorboard(store: Store, campaign: str, out_dir: Path) -> list[Path]:
     return written
 
 
-PUBLISHED_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "published"
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "reference"
 
 
-def published_reference(campaign: str) -> dict[str, Any] | None:
-    """The published figures shipped for ``campaign``: the file of ``campaigns/published/``
-    whose ``campaigns`` list names it, if any (a reduced campaign shares its full one's)."""
-    from results.published import load_reference
+def campaign_reference(campaign: str) -> Reference | None:
+    """The paper's published numbers shipped for ``campaign``: the file of
+    ``campaigns/reference/`` whose ``campaigns`` list names it (a reduced campaign shares its
+    full one's), or None.
 
-    for path in sorted(PUBLISHED_DIR.glob("*.yaml")):
-        doc = load_reference(path)
-        if campaign in (doc.get("campaigns") or ()):
-            return doc
-    return None
+    Raises:
+        ResultsError: a shipped reference file does not load (file:line, field path).
+    """
+    from results.reference_file import reference_for
+
+    return reference_for(campaign, REFERENCE_DIR)
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:

@@ -23,6 +23,7 @@ import statistics
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from results.errors import ResultsError
@@ -68,8 +69,9 @@ class ReferencePart:
     def summary(self) -> str:
         counts = tally(self.checked)
         said = ", ".join(f"{n} {word}" for word, n in counts.items() if n)
-        return (f"{self.reference.paper}. {len(self.checked)} published figures from "
-                f"{self.reference.path}: {said}.")
+        parts = Path(self.reference.path).parts
+        shown = "/".join(parts[-3:]) if len(parts) >= 3 and parts[-2] == "reference" else self.reference.path
+        return f"{self.reference.paper}. {len(self.checked)} published figures from {shown}: {said}."
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -84,6 +86,10 @@ def _row(c: Checked) -> tuple[str, ...]:
     said = f"“{f.quote}”" + (f" (line {f.line})" if f.line else "")
     paper = paper_text(f.paper, rate) + (f"; {f.paper.reading}" if f.paper.reading else "")
     return (f.claim or f.id, said, paper, ours_text(c.ours, f.ours, rate), c.verdict, c.why)
+
+
+def _not_run(c: Checked) -> bool:
+    return c.ours.estimate is None and c.finding.ours.metric != "none"
 
 
 def _series(section: Section) -> list[str]:
@@ -170,7 +176,7 @@ def _margin_blocks(reference: Reference, records: Sequence[TrialRecord]) -> list
         return []  # none of those trials has finished yet: the findings' table says "not run"
     text = render_markdown(tab, (compare_with_reference(tab, crosstab_reference(reference)),))
     title = " and ".join(s.where.table or s.id for s in margins)
-    return [(f"Table {title} in the paper's form", text)]
+    return [(f"Table {title}: ours in the paper's form, its margins against the paper's", text)]
 
 
 def build_reference_part(reference: Reference, records: Iterable[TrialRecord], comparisons: Sequence[Any] = (),
@@ -183,8 +189,13 @@ def build_reference_part(reference: Reference, records: Iterable[TrialRecord], c
         by_section[c.section.id].append(c)
     tables, blocks = [], []
     for section in reference.sections:
+        # A reduced campaign runs a few of a table's cells: the rest are one line, not rows.
+        shown = [c for c in by_section[section.id] if not _not_run(c)]
+        idle = [c.finding.id for c in by_section[section.id] if _not_run(c)]
         notes = tuple(n for n in (section.note,) if n)
-        tables.append(SectionTable(section, tuple(_row(c) for c in by_section[section.id]), notes))
+        if idle:
+            notes += (f"Not run in this campaign ({len(idle)}): {', '.join(idle)}.",)
+        tables.append(SectionTable(section, tuple(_row(c) for c in shown), notes))
         if section.plot is not None and (points := _points(section, records)):
             blocks.append((f"{section.title}: our data",
                            _figure_table(section.plot.x, section.plot.y, points)))
@@ -203,10 +214,11 @@ def markdown_lines(part: ReferencePart, image: str | None = None) -> list[str]:
         where = t.section.where.label()
         out += [f"### {t.section.title}" + (f" ({where})" if where else ""), ""]
         out += [f"- {n}" for n in t.notes] + ([""] if t.notes else [])
-        out.append("| " + " | ".join(HEADER) + " |")
-        out.append("|" + "---|" * len(HEADER))
-        out += ["| " + " | ".join(esc(v) for v in row) + " |" for row in t.rows]
-        out.append("")
+        if t.rows:
+            out.append("| " + " | ".join(HEADER) + " |")
+            out.append("|" + "---|" * len(HEADER))
+            out += ["| " + " | ".join(esc(v) for v in row) + " |" for row in t.rows]
+            out.append("")
     if image:
         out += [f"![{PLOT_TITLE}]({image})", ""]
     for title, text in part.blocks:
@@ -258,7 +270,8 @@ def html_parts(part: ReferencePart, figure: str = "") -> list[str]:
         where = t.section.where.label()
         out.append(f"<h3>{html.escape(t.section.title + (f' ({where})' if where else ''))}</h3>")
         out += [f"<p><small>{html.escape(n)}</small></p>" for n in t.notes]
-        out.append(table(t.rows))
+        if t.rows:
+            out.append(table(t.rows))
     if figure:
         out.append(figure)
     for title, text in part.blocks:

@@ -163,9 +163,9 @@ def _emit(built: Report, fmt: str, output: Path | None) -> None:
         if fmt == "json":
             typer.echo(render_json(built), nl=False)
         elif fmt == "html":
-            from results.plots import render_plots
+            from results.report import report_plots
 
-            typer.echo(render_html(built, render_plots(built.records, built.transfer)), nl=False)
+            typer.echo(render_html(built, report_plots(built)), nl=False)
         else:
             typer.echo(render_markdown(built))
             _echo("(plots: write the report with -o FILE, or --format html)")
@@ -177,9 +177,9 @@ def _emit(built: Report, fmt: str, output: Path | None) -> None:
     if fmt == "json":
         files = {output.name: render_json(built).encode()}
     else:
-        from results.plots import render_plots
+        from results.report import report_plots
 
-        plots = render_plots(built.records, built.transfer)
+        plots = report_plots(built)
         if fmt == "html":
             files = {output.name: render_html(built, plots).encode()}
         else:

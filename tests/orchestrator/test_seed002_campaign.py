@@ -43,20 +43,24 @@ def _tiny(tmp_path: Path) -> Path:
 
 
 def test_the_reference_names_the_campaigns_blocks_and_policies() -> None:
+    from results.reference_file import load_reference
+
     spec = yaml.safe_load((CAMPAIGNS / "seed002_drl_hand.yaml").read_text())
-    ref = yaml.safe_load((CAMPAIGNS / "reference" / "seed002_drl_hand.yaml").read_text())
+    ref = load_reference(CAMPAIGNS / "reference" / "seed002_drl_hand.yaml")
     blocks = {b["name"]: b for b in spec["blocks"]}
-    assert ref["campaign"] == spec["name"]
-    table1 = ref["table1_batch_size"]
-    for row in table1["rows"]:
-        for name in row["policies"]:
-            assert spec["policies"][name]["train"]["params"]["batch_size"] == row["batch_size"]
-            assert name in blocks[table1["block"]]["policies"]
-    table2 = ref["table2_generalization"]
-    assert {r["object"] for r in table2["rows"]} == set(blocks[table2["block"]]["objects"])
-    assert set(table2["columns"]) == set(blocks[table2["block"]]["policies"])
-    for fig in ("fig2a_density_return", "fig2b_density_force", "fig2c_noise"):
-        assert ref[fig]["block"] in blocks
+    assert spec["name"] in ref.campaigns
+    for section, f in ref.findings():
+        ours = f.ours
+        for block in ours.blocks or ():
+            assert block in blocks, (section.id, block)
+        named = [p for p in (ours.policy, ours.a, ours.b) if p] + list(ours.policies or ())
+        for name in named:
+            assert name in spec["policies"], (section.id, f.id, name)
+        if section.id == "table1":  # the row's batch size is each of its policies'
+            size = int(f.id.removeprefix("b").removesuffix("k")) * 1000
+            assert {spec["policies"][n]["train"]["params"]["batch_size"] for n in named} == {size}
+        for obj in ours.objects or ():
+            assert obj in blocks["generalization"]["objects"]
 
 
 @pytest.mark.slow

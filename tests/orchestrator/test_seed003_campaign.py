@@ -8,7 +8,6 @@ from the scale, and results.portioning tables it beside the paper.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import pytest
@@ -17,6 +16,7 @@ import yaml
 from orchestrator.campaign.expand import expand
 from orchestrator.campaign.spec import load_text
 from results.portioning import beside_reference, paired_error_test, weight_table
+from results.reference_file import load_reference
 from workers.trial import run_training_job, run_trial
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -49,7 +49,7 @@ def test_reduced_campaign_trains_evaluates_and_reports() -> None:
     assert len({r["seed"] for r in records if r["object"] == "spaghetti"}) == 1
     rows = weight_table([r for r in records if r["object"] == "spaghetti"], 50.0, 5.0)
     assert {r.policy for r in rows} == {"sac_augmented", "sac_baseline", "random"}
-    reference = json.loads((ROOT / "campaigns" / "seed003_spaghetti.reference.json").read_text())
+    reference = load_reference(ROOT / "campaigns" / "reference" / "seed003_spaghetti.yaml")
     side = beside_reference(rows, reference)
     assert side[0]["ours"] is not None and side[0]["ours"].policy == "sac_augmented"
     assert paired_error_test(records, "sac_augmented", "random", 50.0, object="spaghetti").pairs == 1

@@ -28,7 +28,11 @@ def test_table_against_a_lab_campaign_and_a_reference(
         (tmp_path / f"{name}.csv").write_text(text)
         assert gc(capsys, "results", "import", str(tmp_path / f"{name}.csv"), "--campaign", name)[0] == 0
     ref = tmp_path / "ref.yaml"
-    ref.write_text("total: {successes: 9, trials: 10}\nby_contact: {D1: {successes: 5, failures: 0}}\n")
+    ref.write_text("paper: p\ncampaigns: [sim]\nsections:\n"
+                   "  - {id: all, title: all, margin: total, ours: {metric: success_rate, policy: primitives},\n"
+                   "     findings: [{id: all, quote: '9 of 10', paper: {successes: 9, trials: 10}}]}\n"
+                   "  - {id: zones, title: by zone, margin: contact, ours: {metric: success_rate, policy: primitives},\n"
+                   "     findings: [{id: D1, quote: 'D1 5 0', paper: {successes: 5, failures: 0}}]}\n")
     code, out, err = gc(capsys, "table", "sim", "--rows", "contact", "--cols", "object",
                         "--against", "lab", "--reference", str(ref))
     assert code == 0, err

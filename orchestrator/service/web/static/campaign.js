@@ -10,6 +10,7 @@ const PLOT_FILES = [
   ["success_rates.png", "Success rate per object and policy (95% Wilson intervals; red triangles: damage rate)"],
   ["transfer.png", "Transfer: success rate by training object and tested object"],
   ["scores.png", "Prehensile and quality scores per policy"],
+  ["reference.png", "The paper's figures drawn from our trials (dots: trials; line: mean per setting)"],
 ];
 const SVG = "http://www.w3.org/2000/svg";
 
