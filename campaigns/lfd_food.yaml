@@ -10,7 +10,7 @@
 #              on each of the other 6 produce x 30                      =  900
 #
 # The paper's published figures, shown beside ours in the report:
-# campaigns/published/lfd_food.yaml. A run of the same design that fits a shared
+# campaigns/reference/lfd_food.yaml. A run of the same design that fits a shared
 # 2-core machine in minutes: campaigns/lfd_food_small.yaml.
 #
 # Demonstrations (Sec. III-B): 50 teleoperated grasps of each training produce,

@@ -6,7 +6,7 @@
 # 50 grasps each (Table 4). A random policy on the same scenes is the floor that
 # shows learning is real. Scene: workers/sim/portioning (a tray of lumped strand
 # bundles on a scale, a ray-cast depth view); policy: workers/policies/sac_portion.py.
-# The paper's numbers: seed003_spaghetti.reference.json beside this file.
+# The paper's numbers (Tables 3 and 4): campaigns/reference/seed003_spaghetti.yaml.
 # Cost here (2 shared cores): see BENCHMARKS.md / bench/seed003_portioning.py; the
 # reduced campaign seed003_spaghetti_reduced.yaml runs in minutes.
 name: seed003_spaghetti

@@ -12,9 +12,9 @@
 # The 13 primitives are extracted from a simulated person grasping a tennis ball on a
 # pole from 13 directions, three times each (39 demonstrations, Sec. III-A), through
 # the SoftHand handle (workers/sim/soft_hand/demonstrations.py).
-# The paper's published numbers: campaigns/reference/seed004_table2.yaml; compare with
+# The paper's published numbers: campaigns/reference/seed004_touch_primitives.yaml; compare with
 #   graspcamp table seed004_touch_primitives --rows contact --cols object --where block=handover \
-#     --reference campaigns/reference/seed004_table2.yaml
+#     --reference campaigns/reference/seed004_touch_primitives.yaml
 # Cost, projected from measured runs (2026-12-16, the shared 2-core dev machine): a
 # handover is 2,300-10,300 physics steps (a held object is simulated through its 15 s
 # hold and the hit), 3.3-5.8k on average with primitives and 2.8-3.2k without; the

@@ -22,7 +22,7 @@ from __future__ import annotations
 import statistics
 from collections import defaultdict
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -86,6 +86,45 @@ def _row(c: Checked) -> tuple[str, ...]:
     said = f"“{f.quote}”" + (f" (line {f.line})" if f.line else "")
     paper = paper_text(f.paper, rate) + (f"; {f.paper.reading}" if f.paper.reading else "")
     return (f.claim or f.id, said, paper, ours_text(c.ours, f.ours, rate), c.verdict, c.why)
+
+
+def _heading(section: Section) -> str:
+    """The section's title, with where it is in the paper unless the title says it already."""
+    where = section.where.label()
+    if not where or all(part in section.title for part in where.split(", ")):
+        return section.title
+    return f"{section.title} ({where})"
+
+
+def _markdown_html(text: str) -> str:
+    """The Markdown of a block (``###`` headings, pipe tables, paragraphs) as HTML."""
+    import html
+
+    out: list[str] = []
+    rows: list[list[str]] = []
+
+    def flush() -> None:
+        if rows:
+            head, *body = rows
+            out.append('<div class="scroll"><table><thead><tr>'
+                       + "".join(f'<th class="k">{html.escape(c)}</th>' for c in head) + "</tr></thead><tbody>"
+                       + "".join("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in body)
+                       + "</tbody></table></div>")
+            rows.clear()
+
+    for line in text.splitlines():
+        if line.startswith("|"):
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            if not all(set(c) <= set("-: ") for c in cells):  # the |---| rule
+                rows.append(cells)
+            continue
+        flush()
+        if line.startswith("### "):
+            out.append(f"<h4>{html.escape(line[4:])}</h4>")
+        elif line.strip():
+            out.append(f"<p>{html.escape(line)}</p>")
+    flush()
+    return "\n".join(out)
 
 
 def _not_run(c: Checked) -> bool:
@@ -174,7 +213,8 @@ def _margin_blocks(reference: Reference, records: Sequence[TrialRecord]) -> list
         tab = crosstab(records, rows, cols, filters)
     except ResultsError:
         return []  # none of those trials has finished yet: the findings' table says "not run"
-    text = render_markdown(tab, (compare_with_reference(tab, crosstab_reference(reference)),))
+    paper = replace(crosstab_reference(reference), source=f"the paper ({reference.text or reference.path})")
+    text = render_markdown(tab, (compare_with_reference(tab, paper),))
     title = " and ".join(s.where.table or s.id for s in margins)
     return [(f"Table {title}: ours in the paper's form, its margins against the paper's", text)]
 
@@ -211,8 +251,7 @@ def markdown_lines(part: ReferencePart, image: str | None = None) -> list[str]:
 
     out = [part.summary(), "", VERDICT_NOTE, ""]
     for t in part.tables:
-        where = t.section.where.label()
-        out += [f"### {t.section.title}" + (f" ({where})" if where else ""), ""]
+        out += [f"### {_heading(t.section)}", ""]
         out += [f"- {n}" for n in t.notes] + ([""] if t.notes else [])
         if t.rows:
             out.append("| " + " | ".join(HEADER) + " |")
@@ -267,15 +306,14 @@ def html_parts(part: ReferencePart, figure: str = "") -> list[str]:
 
     out = [f"<p>{html.escape(part.summary())}</p>", f"<p><small>{html.escape(VERDICT_NOTE)}</small></p>"]
     for t in part.tables:
-        where = t.section.where.label()
-        out.append(f"<h3>{html.escape(t.section.title + (f' ({where})' if where else ''))}</h3>")
+        out.append(f"<h3>{html.escape(_heading(t.section))}</h3>")
         out += [f"<p><small>{html.escape(n)}</small></p>" for n in t.notes]
         if t.rows:
             out.append(table(t.rows))
     if figure:
         out.append(figure)
     for title, text in part.blocks:
-        out += [f"<h3>{html.escape(title)}</h3>", f"<pre>{html.escape(text)}</pre>"]
+        out += [f"<h3>{html.escape(title)}</h3>", _markdown_html(text)]
     return out
 
 __all__ = ["PLOT_NAME", "PLOT_TITLE", "VERDICT_NOTE", "ReferencePart", "build_reference_part", "html_parts",
