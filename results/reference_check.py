@@ -13,7 +13,8 @@ curves) with a 95% interval, and states the comparison plainly:
 - **not comparable**: the finding is marked so (other units, another setting), it has
   no counterpart in our trials, or this campaign did not run the trials it needs.
 
-Intervals: Wilson for rates (as the report's cells), Student t for means and for the
+Intervals: Wilson for rates (as the report's cells), chi-square for a standard
+deviation, Student t for means and for the
 mean over objects or training seeds, Welch for a difference of means, z +- 1.96 for a
 Wilcoxon z (unit variance under its normal approximation). A paper's p is compared by
 significance at 0.05. "Reproduced" means "consistent at 95%": with few trials an
@@ -138,6 +139,17 @@ def _mean(values: Sequence[float]) -> Figure:
     return Figure(statistics.fmean(values), _t_interval(values), len(values), sd)
 
 
+def _sd(values: Sequence[float]) -> Figure:
+    """The sample standard deviation with its chi-square interval (normal values)."""
+    if len(values) < 2:
+        return Figure(None)
+    from scipy.stats import chi2
+
+    n, sd = len(values), statistics.stdev(values)
+    lo, hi = (math.sqrt((n - 1) * sd**2 / float(chi2.ppf(q, n - 1))) for q in (0.975, 0.025))
+    return Figure(sd, (lo, hi), n)
+
+
 def _rate(records: Sequence[TrialRecord], ours: Ours, damage: bool) -> Figure:
     chosen = matching(records, ours, ours.policy)
     if damage:
@@ -214,6 +226,8 @@ def our_figure(records: Sequence[TrialRecord], ours: Ours, comparisons: Sequence
         return _rate(records, ours, metric == "damage_rate")
     if metric == "mean":
         return _mean(field_values(matching(records, ours, ours.policy), str(ours.field)))
+    if metric == "sd":
+        return _sd(field_values(matching(records, ours, ours.policy), str(ours.field)))
     if metric == "mean_difference":
         return _welch(field_values(matching(records, ours, ours.a), str(ours.field)),
                       field_values(matching(records, ours, ours.b), str(ours.field)))
@@ -264,7 +278,7 @@ def ours_text(ours: Figure, spec: Ours, rate: bool) -> str:
         text += f" ± {ours.sd:.3g}"
     if ours.ci is not None:
         text += f" [{fmt_value(ours.ci[0], rate)}, {fmt_value(ours.ci[1], rate)}]"
-    if spec.target:
+    if spec.target and spec.metric == "mean":
         text += f", {abs(ours.estimate - spec.target) / spec.target * 100:.1f}% error"
     return text + f" (n={ours.n})"
 
@@ -280,10 +294,11 @@ def verdict(finding: Finding, ours: Figure) -> tuple[str, str]:
     if not finding.comparable:
         return NOT_COMPARABLE, finding.why or ""
     if spec.metric == "wilcoxon_p":
-        theirs, mine = paper.interval[0] < ALPHA, ours.estimate < ALPHA
+        paper_significant, ours_significant = paper.interval[0] < ALPHA, ours.estimate < ALPHA
         words = {True: "significant", False: "not significant"}
-        return (REPRODUCED if theirs == mine else NOT_REPRODUCED,
-                f"paper {words[theirs]}, ours {words[mine]} at {ALPHA:g} (p = {ours.estimate:.3g})")
+        return (REPRODUCED if paper_significant == ours_significant else NOT_REPRODUCED,
+                f"paper {words[paper_significant]}, ours {words[ours_significant]} at {ALPHA:g} "
+                f"(p = {ours.estimate:.3g})")
     if ours.ci is None:
         return INCONCLUSIVE, "one value: no interval to judge it by"
     lo, hi = paper.interval

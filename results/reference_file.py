@@ -44,7 +44,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_valida
 from results.errors import ResultsError
 
 Metric = Literal[
-    "success_rate", "damage_rate", "mean", "mean_difference", "mean_gain", "seed_mean",
+    "success_rate", "damage_rate", "mean", "sd", "mean_difference", "mean_gain", "seed_mean",
     "wilcoxon_z", "wilcoxon_p", "none",
 ]
 
@@ -53,6 +53,7 @@ METRIC_FIELDS: Mapping[str, tuple[str, ...]] = {
     "success_rate": ("policy",),        # pooled success over the matching done trials (Wilson CI)
     "damage_rate": ("policy",),         # quality score < 4, seed 000's "visible modification"
     "mean": ("policy", "field"),        # mean of an outcome field or extra (t interval)
+    "sd": ("policy", "field"),          # its sample standard deviation (chi-square interval)
     "mean_difference": ("a", "b", "field"),  # mean of a minus mean of b (Welch interval)
     "mean_gain": ("policies", "baseline"),   # mean over objects of rate(policy) - rate(baseline)
     "seed_mean": ("policies", "field"),      # mean +- std over training seeds (one policy each)

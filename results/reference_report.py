@@ -270,7 +270,7 @@ VERDICT_NOTE = (
     "95% interval (a direction it states: our whole interval is on its side); not reproduced = "
     "our interval excludes it; inconclusive = our interval straddles the stated direction; not "
     "comparable = other units or setting, no counterpart in our trials, or not run here. "
-    "Intervals: Wilson for rates, t for means, Welch for differences, z ± 1.96."
+    "Intervals: Wilson for rates, t for means, chi-square for SDs, Welch for differences, z ± 1.96."
 )
 
 
