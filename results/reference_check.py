@@ -253,6 +253,8 @@ def fmt_value(x: float | None, rate: bool) -> str:
 
 def paper_text(paper: Paper, rate: bool) -> str:
     """The paper's figure in words: ``58/66 (87.9%)``, ``at least 70%``, ``50.2 +- 5.6 (n=100)``."""
+    if paper.words is not None:
+        return paper.words
     if paper.count is not None:
         s, n = paper.count
         return f"{s}/{n} ({100 * s / n:.1f}%)"
@@ -289,6 +291,8 @@ def verdict(finding: Finding, ours: Figure) -> tuple[str, str]:
     rate = spec.metric in RATE_METRICS
     if spec.metric == "none":
         return NOT_COMPARABLE, spec.why or "no counterpart in our trials"
+    if paper.words is not None:
+        return NOT_COMPARABLE, finding.why or "the paper gives no number and no direction"
     if ours.estimate is None:
         return NOT_COMPARABLE, "no trials of ours match: this campaign did not run them"
     if not finding.comparable:

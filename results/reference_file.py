@@ -22,7 +22,8 @@ the campaigns (full and reduced) whose reports show it. The file is data, never 
 ``paper`` is one of: ``{value: x}`` (a number the paper prints), ``{range: [lo, hi]}``,
 ``{at_least: x}`` / ``{at_most: x}`` (a direction the paper states; ``reading`` says how a
 word such as "very good" was read as a bound), ``{successes: s, failures: f}`` (or
-``trials: n``), ``{mean: m, sd: s, n: n, percent_error: e}``. ``ours`` names the figure of
+``trials: n``), ``{mean: m, sd: s, n: n, percent_error: e}``, or ``{words: "..."}`` (a
+statement with no number and no direction: shown, never judged). ``ours`` names the figure of
 ours it compares to (``metric`` and the trials it counts, see :data:`METRIC_FIELDS`);
 ``comparable: false`` with ``why`` marks a figure whose units or setting differ, so it is
 shown but not judged. :mod:`results.reference_check` computes the verdicts.
@@ -83,7 +84,8 @@ class Where(_Strict):
 
 
 class Paper(_Strict):
-    """The paper's figure: exactly one of value, range, at_least, at_most, successes, mean."""
+    """The paper's figure: exactly one of value, range, at_least, at_most, successes, mean, words
+    (``words``: what the paper states without a number or a direction; never judged)."""
 
     value: float | None = None
     range: tuple[float, float] | None = None
@@ -97,13 +99,14 @@ class Paper(_Strict):
     sd: float | None = Field(default=None, ge=0)
     n: int | None = Field(default=None, ge=1)
     percent_error: float | None = None
+    words: str | None = None
 
     @model_validator(mode="after")
     def _one_kind(self) -> Paper:
-        kinds = [k for k in ("value", "range", "at_least", "at_most", "successes", "mean")
+        kinds = [k for k in ("value", "range", "at_least", "at_most", "successes", "mean", "words")
                  if getattr(self, k) is not None]
         if len(kinds) != 1:
-            raise ValueError("give exactly one of value, range, at_least, at_most, successes, mean"
+            raise ValueError("give exactly one of value, range, at_least, at_most, successes, mean, words"
                              + (f" (got {', '.join(kinds)})" if kinds else ""))
         if self.successes is not None:
             if (self.failures is None) == (self.trials is None):

@@ -49,9 +49,7 @@ sections:
       - id: density_gap
         line: 75
         quote: "the performance gap between the two trained models should be small. Figure 2a shows that this is not the case"
-        paper: {at_least: 0, reading: "a gap in the paper's return units, without a number or a direction"}
-        comparable: false
-        why: "the paper states the gap is not small, with no number and no direction"
+        paper: {words: "the gap between the two models is not small (no number, no direction)"}
   - id: fig2b
     title: "Fig. 2b: grip force while lifting vs density, trained on 1-3 minus trained on 1-2"
     where: {section: "3.3", figure: Fig. 2b}
