@@ -69,6 +69,9 @@ class ReferencePart:
     def summary(self) -> str:
         counts = tally(self.checked)
         said = ", ".join(f"{n} {word}" for word, n in counts.items() if n)
+        idle = sum(_not_run(c) for c in self.checked)
+        if idle:
+            said += f" ({idle} of them not run by this campaign)"
         parts = Path(self.reference.path).parts
         shown = "/".join(parts[-3:]) if len(parts) >= 3 and parts[-2] == "reference" else self.reference.path
         return f"{self.reference.paper}. {len(self.checked)} published figures from {shown}: {said}."
