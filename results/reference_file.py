@@ -34,7 +34,6 @@ a "did you mean" for a misspelt key, as :class:`~results.errors.ResultsError`.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,7 +41,7 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
-from results.errors import ResultsError
+from results.errors import ResultsError, did_you_mean
 
 Metric = Literal[
     "success_rate", "damage_rate", "mean", "sd", "mean_difference", "mean_gain", "seed_mean",
@@ -299,12 +298,10 @@ def _validation_problems(name: str, lines: Mapping[tuple[str | int, ...], int], 
             continue  # a list whose only item failed is "too short" too: the item's problem says it
         if e["type"] == "extra_forbidden":
             known = _model_at(path[:-1]).model_fields
-            close = difflib.get_close_matches(str(path[-1]), list(known), n=1, cutoff=0.6)
-            hint = f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(known)
+            hint = did_you_mean(str(path[-1]), known) or "known: " + ", ".join(known)
             out.append(_problem(name, lines, path, "unknown field", hint))
         elif e["type"] == "literal_error" and path and path[-1] == "metric":
-            close = difflib.get_close_matches(str(e["input"]), list(METRIC_FIELDS), n=1, cutoff=0.6)
-            hint = f"did you mean {close[0]!r}?" if close else "one of " + ", ".join(METRIC_FIELDS)
+            hint = did_you_mean(str(e["input"]), METRIC_FIELDS) or "one of " + ", ".join(METRIC_FIELDS)
             out.append(_problem(name, lines, path, f"unknown metric {e['input']!r}", hint))
         else:
             out.append(_problem(name, lines, path, e["msg"].removeprefix("Value error, ")))
