@@ -43,68 +43,116 @@ def test_the_check_sees_a_lazy_import(tmp_path: Path) -> None:
     assert imported_packages(bad) == {(2, "orchestrator"), (3, "results")}
 
 
-def module_imports(root: Path, package: str) -> dict[str, set[str]]:
-    """Module -> the modules of ``package`` it imports (lazy and TYPE_CHECKING ones too).
+# --- cycles -------------------------------------------------------------------------------
 
-    ``from p import name`` counts as importing the module ``p.name`` where that is a
-    module, else ``p`` itself; relative imports are resolved against the importer.
+
+def modules(root: Path, packages: tuple[str, ...]) -> dict[str, tuple[Path, bool]]:
+    """Dotted name -> (file, is a package ``__init__``) of every module under ``packages``."""
+    out = {}
+    for package in packages:
+        for path in sorted((root / package).rglob("*.py")):
+            parts = list(path.relative_to(root).with_suffix("").parts)
+            is_package = parts[-1] == "__init__"
+            out[".".join(parts[:-1] if is_package else parts)] = (path, is_package)
+    return out
+
+
+def import_graph(root: Path, packages: tuple[str, ...]) -> dict[str, dict[str, int]]:
+    """Module -> {module it imports: line of the first such import}, over ``packages`` only.
+
+    As import-linter's graph: ``from a.b import c`` points at ``a.b.c`` when that is a
+    module, else at ``a.b``; a package's ``__init__`` is a module like the others.
     """
-    modules: dict[str, Path] = {}
-    for path in sorted((root / package).rglob("*.py")):
-        parts = path.relative_to(root).with_suffix("").parts
-        modules[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = path
-
-    def owner(name: str) -> str | None:
-        while name and name not in modules:
-            name = name.rpartition(".")[0]
-        return name or None
-
-    graph: dict[str, set[str]] = {}
-    for module, path in modules.items():
-        here = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
-        targets: list[str] = []
+    known = modules(root, packages)
+    graph: dict[str, dict[str, int]] = {}
+    for name, (path, is_package) in known.items():
+        edges: dict[str, int] = {}
         for node in ast.walk(ast.parse(path.read_text(), filename=str(path))):
             if isinstance(node, ast.Import):
-                targets += [alias.name for alias in node.names]
+                targets = [alias.name for alias in node.names]
             elif isinstance(node, ast.ImportFrom):
                 base = node.module or ""
                 if node.level:
-                    base = ".".join([*here[: len(here) - node.level + 1], *([base] if base else [])])
-                targets += [f"{base}.{a.name}" if f"{base}.{a.name}" in modules else base for a in node.names]
-        graph[module] = {t for t in map(owner, targets) if t is not None and t != module}
+                    here = name.split(".") if is_package else name.split(".")[:-1]
+                    here = here[: len(here) - (node.level - 1)]
+                    base = ".".join([*here, base] if base else here)
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in known else base for a in node.names]
+            else:
+                continue
+            for target in targets:
+                if target in known and target != name:
+                    edges.setdefault(target, node.lineno)
+        graph[name] = edges
     return graph
 
 
-def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
-    """The strongly connected components of more than one module (Tarjan), each sorted."""
+def cycles(graph: dict[str, dict[str, int]]) -> list[list[str]]:
+    """The strongly connected components of more than one module (Tarjan's, iterative)."""
     index: dict[str, int] = {}
     low: dict[str, int] = {}
     stack: list[str] = []
+    on_stack: set[str] = set()
     found: list[list[str]] = []
-
-    def visit(v: str) -> None:
-        index[v] = low[v] = len(index)
-        stack.append(v)
-        for w in sorted(graph.get(v, ())):
-            if w not in index:
-                visit(w)
-                low[v] = min(low[v], low[w])
-            elif w in stack:
-                low[v] = min(low[v], index[w])
-        if low[v] == index[v]:
-            component = []
-            while True:
-                w = stack.pop()
-                component.append(w)
-                if w == v:
+    for start in sorted(graph):
+        if start in index:
+            continue
+        work = [(start, iter(sorted(graph[start])))]
+        index[start] = low[start] = len(index)
+        stack.append(start)
+        on_stack.add(start)
+        while work:
+            node, successors = work[-1]
+            for succ in successors:
+                if succ not in index:
+                    index[succ] = low[succ] = len(index)
+                    stack.append(succ)
+                    on_stack.add(succ)
+                    work.append((succ, iter(sorted(graph[succ]))))
                     break
-            if len(component) > 1:
-                found.append(sorted(component))
+                if succ in on_stack:
+                    low[node] = min(low[node], index[succ])
+            else:
+                work.pop()
+                if work:
+                    low[work[-1][0]] = min(low[work[-1][0]], low[node])
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    if len(component) > 1:
+                        found.append(sorted(component))
+    return found
 
-    for v in sorted(graph):
-        if v not in index:
-            visit(v)
-    return sorted(found)
+
+def describe(graph: dict[str, dict[str, int]], component: list[str]) -> list[str]:
+    """The imports that close ``component``: ``module:line -> module``."""
+    members = set(component)
+    return [f"{m}:{line} -> {t}" for m in component for t, line in sorted(graph[m].items()) if t in members]
+
+
+def test_the_cycle_check_sees_lazy_and_type_checking_imports(tmp_path: Path) -> None:
+    pkg = tmp_path / "workers"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "a.py").write_text("from workers.sub import b\n")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "b.py").write_text("def f():\n    from .c import g\n")
+    (pkg / "sub" / "c.py").write_text(
+        "from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import workers.a\n"
+    )
+    (pkg / "d.py").write_text("import workers.a\n")  # imports into the cycle, not part of it
+    graph = import_graph(tmp_path, ("workers",))
+    assert graph["workers.sub.b"] == {"workers.sub.c": 2}
+    assert cycles(graph) == [["workers.a", "workers.sub.b", "workers.sub.c"]]
+    assert describe(graph, cycles(graph)[0]) == [
+        "workers.a:1 -> workers.sub.b", "workers.sub.b:2 -> workers.sub.c", "workers.sub.c:3 -> workers.a",
+    ]
+    (pkg / "sub" / "c.py").write_text("import numpy\n")
+    assert cycles(import_graph(tmp_path, ("workers",))) == []
 
 
 # The web routes take the service's state from ``server.py``, which mounts them; the split of
@@ -114,20 +162,7 @@ KNOWN_CYCLES = [["orchestrator.service.server", "orchestrator.service.web", "orc
 
 
 def test_no_import_cycle_between_modules_of_orchestrator() -> None:
-    graph = module_imports(ROOT, "orchestrator")
+    graph = import_graph(ROOT, ("orchestrator",))
     assert "orchestrator.campaign.spec" in graph  # the walk found the package
-    assert cycles(graph) == KNOWN_CYCLES
-
-
-def test_the_cycle_check_sees_a_lazy_and_a_type_checking_import(tmp_path: Path) -> None:
-    pkg = tmp_path / "pkg"
-    (pkg / "sub").mkdir(parents=True)
-    (pkg / "__init__.py").write_text("")
-    (pkg / "sub" / "__init__.py").write_text("")
-    (pkg / "a.py").write_text("from pkg.sub import b\n")
-    (pkg / "sub" / "b.py").write_text("def f():\n    from .c import g\n")
-    (pkg / "sub" / "c.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n    import pkg.a\n")
-    (pkg / "d.py").write_text("import pkg.a\n")
-    graph = module_imports(tmp_path, "pkg")
-    assert graph["pkg.a"] == {"pkg.sub.b"} and graph["pkg.sub.b"] == {"pkg.sub.c"}
-    assert cycles(graph) == [["pkg.a", "pkg.sub.b", "pkg.sub.c"]]
+    found = cycles(graph)
+    assert found == KNOWN_CYCLES, [describe(graph, c) for c in found if c not in KNOWN_CYCLES]
