@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from workers.errors import WorkerError
-from workers.training.rl import Checkpoint, RLJob, TrainingSession
+from workers.training.rl import BestModel, Checkpoint, RLJob, TrainingSession
 
 PARAM_KEYS = frozenset({"augmentation", "target_weight_g", "sigma_g", "tolerance_g", "reward_scale", "scene"})
 SCENE_KEYS = frozenset({"bundles", "tray_load_g", "max_grasps", "replenish_every"})
@@ -201,6 +201,12 @@ class _EpisodeBudget:
 
     def log(self, step: int, metrics: Mapping[str, float]) -> None:
         self._session.log(step, metrics)
+
+    def keep_best(self, step: int, score: float, blob: bytes) -> None:
+        self._session.keep_best(step, score, blob)
+
+    def best(self) -> BestModel | None:
+        return self._session.best()
 
     def stop_requested(self) -> bool:
         # env.episodes counts resets: the one in progress is not finished yet.

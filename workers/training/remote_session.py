@@ -5,7 +5,8 @@ scheduler's node) owns the artifact store and the SQLite store; this side holds
 only its handle, so a job runs on any node of the cluster. ``checkpoint`` waits
 for the sink's answer (the checkpoint is durable when it returns); curve points
 are sent without waiting (actor calls from one caller arrive in order) and
-``flush`` waits for the last of them. ``resume`` is asked of the sink when the
+``flush`` waits for the last of them. ``keep_best`` (the model of a new best
+evaluation) waits too, like ``checkpoint``. ``resume`` is asked of the sink when the
 task starts, so a task that Ray retries after its worker died resumes from the
 newest checkpoint, not from the one that existed when it was first submitted.
 """
@@ -16,7 +17,7 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
-from workers.training.rl import Checkpoint, RLJob, SessionBase, check_finite
+from workers.training.rl import BestModel, Checkpoint, RLJob, SessionBase, check_finite
 
 STOP_POLL_S = 1.0  # stop_requested() asks the sink at most this often
 
@@ -38,6 +39,13 @@ class RemoteSession(SessionBase):
     def checkpoint(self, step: int, blob: bytes) -> None:
         self._ray.get(self._sink.checkpoint.remote(self._job.key, int(step), blob))
         self.flush()
+
+    def keep_best(self, step: int, score: float, blob: bytes) -> None:
+        self._ray.get(self._sink.keep_best.remote(self._job.key, int(step), float(score), blob))
+
+    def best(self) -> BestModel | None:
+        kept = self._ray.get(self._sink.best.remote(self._job.key))
+        return BestModel(*kept) if kept is not None else None
 
     def log(self, step: int, metrics: Mapping[str, float]) -> None:
         check_finite(self._job, step, metrics)

@@ -6,7 +6,7 @@ A policy type registered with ``training="rl"`` has a factory with a
 policy artifact, which ``factory(params, artifact)`` loads for trials.
 
 The session is the trainer's only view of the outside world. The runner decides
-where checkpoints and curve points go (the artifact store and the SQLite store
+where checkpoints, the best model and curve points go (the artifact store and the SQLite store
 when the scheduler runs the job on Ray; memory in :class:`LocalSession`), so a
 trainer never knows whether it runs on a laptop or a lab's cluster.
 """
@@ -60,6 +60,15 @@ class Checkpoint:
     blob: bytes
 
 
+@dataclass(frozen=True, slots=True)
+class BestModel:
+    """The model of the best periodic evaluation so far: a policy artifact, as ``train_rl`` returns."""
+
+    step: int
+    score: float
+    blob: bytes
+
+
 @runtime_checkable
 class TrainingSession(Protocol):
     """What a trainer is given: its job, where it left off, and three callbacks."""
@@ -78,6 +87,15 @@ class TrainingSession(Protocol):
 
     def log(self, step: int, metrics: Mapping[str, float]) -> None:
         """Append one learning-curve point (``mean_return``, ``success_rate``, ``loss``...)."""
+        ...
+
+    def keep_best(self, step: int, score: float, blob: bytes) -> None:
+        """Persist the model of a periodic evaluation that beat every earlier one, durably,
+        replacing the earlier best (called before the checkpoint of the same step)."""
+        ...
+
+    def best(self) -> BestModel | None:
+        """The best model kept so far, by this attempt or an earlier (killed) one."""
         ...
 
     def stop_requested(self) -> bool:
@@ -118,10 +136,11 @@ class SessionBase:
 class LocalSession(SessionBase):
     """An in-process session: checkpoints and curve kept in memory (tests, notebooks)."""
 
-    def __init__(self, job: RLJob, resume: Checkpoint | None = None) -> None:
+    def __init__(self, job: RLJob, resume: Checkpoint | None = None, best: BestModel | None = None) -> None:
         super().__init__(job, resume)
         self.checkpoints: list[Checkpoint] = []
         self.curve: list[tuple[int, dict[str, float]]] = []
+        self.best_model = best
         self.stop_after_checkpoints: int | None = None
         """Tests: ask the trainer to stop once this many checkpoints were written."""
 
@@ -130,6 +149,12 @@ class LocalSession(SessionBase):
 
     def log(self, step: int, metrics: Mapping[str, float]) -> None:
         self.curve.append((step, {k: float(v) for k, v in metrics.items()}))
+
+    def keep_best(self, step: int, score: float, blob: bytes) -> None:
+        self.best_model = BestModel(step, float(score), blob)
+
+    def best(self) -> BestModel | None:
+        return self.best_model
 
     def stop_requested(self) -> bool:
         n = self.stop_after_checkpoints
@@ -140,4 +165,4 @@ class LocalSession(SessionBase):
         return self.checkpoints[-1] if self.checkpoints else None
 
 
-__all__ = ["Checkpoint", "LocalSession", "RLJob", "SessionBase", "TrainingDiverged", "TrainingSession", "check_finite"]
+__all__ = ["BestModel", "Checkpoint", "LocalSession", "RLJob", "SessionBase", "TrainingDiverged", "TrainingSession", "check_finite"]

@@ -18,9 +18,14 @@ and the last value SB3 logged of each ``train/*`` key (``value_loss``,
 ``policy_gradient_loss``, ``entropy_loss``, ``actor_loss``...). With ``eval_every``
 (steps), the first slice end past each multiple also runs ``eval_episodes``
 (default 5) deterministic episodes on held-out scenes (as RL Zoo's
-``--eval-freq``): ``eval_return`` and ``eval_success_rate`` join the point. Only
-the newest checkpoints are kept (the artifact store keeps two); keeping the best
-one by evaluation is not implemented.
+``--eval-freq``): ``eval_return`` and ``eval_success_rate`` join the point.
+
+The best and the last are both kept: an evaluation whose ``eval_return`` beats every
+earlier one (RL Zoo's ``best_model``) hands its model to ``session.keep_best``
+before the checkpoint of that step is written, and the best score so far is part
+of every checkpoint, so a resumed run keeps comparing against it. ``evaluate``
+(``last``, the default, or ``best``) says which model the job returns, i.e. which
+one its evaluation trials use; ``best`` without any evaluation returns the last.
 """
 
 from __future__ import annotations
@@ -45,7 +50,11 @@ from workers.training.sb3_state import (
 EnvFactory = Callable[[int], Any]
 """``make_env(rank) -> gymnasium.Env``: the env of vector slot ``rank`` (seeded by the caller)."""
 
-_TRAINER_KEYS = {"total_timesteps", "n_envs", "checkpoint_every", "stop", "eval_episodes", "eval_every", "success"}
+_TRAINER_KEYS = {
+    "total_timesteps", "n_envs", "checkpoint_every", "stop", "eval_episodes", "eval_every", "evaluate", "success",
+}  # fmt: skip
+EVALUATE_CHOICES = ("last", "best")
+"""``train.params.evaluate``: the model the job returns for its evaluation trials."""
 
 
 def algorithm_kwargs(hyper: Mapping[str, Any]) -> dict[str, Any]:
@@ -72,6 +81,9 @@ def learn(
     every = int(hyper.get("checkpoint_every", max(total // 10, 1)))
     stop = dict(hyper.get("stop") or {})
     eval_every = int(hyper.get("eval_every", 0))
+    returned = str(hyper.get("evaluate", "last"))
+    if returned not in EVALUATE_CHOICES:
+        raise WorkerError(f"train.params.evaluate is {returned!r}", hint="one of: " + ", ".join(EVALUATE_CHOICES))
     torch.set_num_threads(max(int(job.cpus), 1))
     device = "cuda" if job.gpus > 0 and torch.cuda.is_available() else "cpu"
     name = policy if isinstance(policy, str) else f"{policy.__module__}:{policy.__qualname__}"
@@ -85,11 +97,13 @@ def learn(
     if session.resume is None:
         _seed_everything(job.seed)
     model: Any = algo_cls(policy, venv, **kwargs)  # resumed: rebuilt the same way, then restored
+    best: dict[str, float] | None = None  # {"step", "score"} of the best evaluation so far
     if session.resume is not None:
         extra = restore_checkpoint(model, session.resume.blob)
         returns.extend(extra["returns"])
         successes.extend(extra["successes"])
         lengths.extend(extra.get("lengths", ()))
+        best = extra.get("best")
     losses = _LossTap.attach(model)
 
     callback = _EpisodeTap(returns, successes, lengths)
@@ -108,13 +122,23 @@ def learn(
         if successes:
             point["success_rate"] = float(np.mean(successes))
         if eval_every and step // eval_every > (step - slice_) // eval_every:
-            point.update(evaluate(model, make_env, int(hyper.get("eval_episodes", 5))))
+            scores = evaluate(model, make_env, int(hyper.get("eval_episodes", 5)))
+            point.update(scores)
+            if best is None or scores["eval_return"] > best["score"]:
+                # Kept before the checkpoint that records it: a checkpoint never names a
+                # best that is not stored (a kill in between replays this slice).
+                session.keep_best(step, scores["eval_return"], model_bytes(model, name))
+                best = {"step": step, "score": scores["eval_return"]}
         session.log(step, point)
-        extra = {"returns": list(returns), "successes": list(successes), "lengths": list(lengths)}
+        extra = {"returns": list(returns), "successes": list(successes), "lengths": list(lengths), "best": best}
         session.checkpoint(step, checkpoint_bytes(model, name, extra))
         if _stop_reached(stop, point):
             break
     venv.close()
+    if returned == "best":
+        kept = session.best()
+        if kept is not None:
+            return kept.blob
     return model_bytes(model, name)
 
 
@@ -235,4 +259,4 @@ def _seed_everything(seed: int) -> None:
     torch.manual_seed(seed)
 
 
-__all__ = ["EVAL_SEED", "EnvFactory", "algorithm_kwargs", "evaluate", "learn", "load_policy"]
+__all__ = ["EVALUATE_CHOICES", "EVAL_SEED", "EnvFactory", "algorithm_kwargs", "evaluate", "learn", "load_policy"]

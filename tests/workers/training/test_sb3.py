@@ -54,6 +54,31 @@ def test_periodic_evaluation_joins_the_curve_and_leaves_the_run_unchanged() -> N
     np.testing.assert_array_equal(_params(a), _params(b))
 
 
+def test_the_best_evaluation_is_kept_beside_the_last_and_its_score_survives_a_resume() -> None:
+    hyper = {"total_timesteps": 512, "checkpoint_every": 64, "eval_every": 64, "eval_episodes": 2, "evaluate": "best"}
+    kwargs = {"n_steps": 64, "batch_size": 32}
+    straight = LocalSession(_job(**hyper))
+    returned = learn(straight, PPO, _cartpole, algo_kwargs=kwargs)
+    evals = [(s, m["eval_return"]) for s, m in straight.curve]
+    best = straight.best()
+    assert best is not None and best.score == max(r for _, r in evals)
+    assert best.step == min(s for s, r in evals if r == best.score)
+    assert straight.checkpoints[-1].step == 512  # the last is kept too
+    np.testing.assert_array_equal(_params(returned), _params(best.blob))  # evaluate: best
+    # This seed's run peaks before its end, and every later evaluation is lower: a resume
+    # that forgot the best score would take the first one after it as the new best.
+    assert best.step < 512 and max(r for s, r in evals if s > best.step) < best.score
+
+    first = LocalSession(_job(**hyper))
+    first.stop_after_checkpoints = best.step // 64  # killed right after the best's checkpoint
+    learn(first, PPO, _cartpole, algo_kwargs=kwargs)
+    resumed = LocalSession(_job(**hyper), resume=first.last_checkpoint, best=first.best())
+    again = learn(resumed, PPO, _cartpole, algo_kwargs=kwargs)
+    kept = resumed.best()
+    assert kept is not None and (kept.step, kept.score) == (best.step, best.score)
+    np.testing.assert_array_equal(_params(again), _params(best.blob))
+
+
 def test_a_run_interrupted_at_a_checkpoint_resumes_to_the_same_weights() -> None:
     hyper = {"total_timesteps": 384, "checkpoint_every": 128}
     kwargs = {"n_steps": 64, "batch_size": 32}
