@@ -13,7 +13,10 @@ training env of ``workers.training.grasp_env``), all in this process, CPU time:
   directory (``orchestrator.training_session.DurableSession``);
 - ``SAC in a job``: the same with SAC (one gradient step per env step), and
   ``SAC updates only``: the same model's ``train()`` on its filled replay buffer,
-  which is what an update costs without any env stepping.
+  which is what an update costs without any env stepping, against
+  ``bare torch SAC update``: the same networks (sizes read off the model, parameter
+  counts checked equal), batch 256 and Adam, one SAC update written in plain torch
+  on random tensors (:mod:`bench.sac_torch_baseline`), measured in the same run.
 
 Checkpoint overhead = time spent serialising (``sb3_state.checkpoint_bytes``) and
 writing checkpoints durably, as a share of the job's training time (goal <= 5%).
@@ -117,19 +120,27 @@ def _train(algo: str, total: int, every: int, tmp: Path, kwargs: dict[str, Any],
             "checkpoints": timer.count, "checkpoint_bytes": timer.bytes}  # fmt: skip
 
 
-def _sac_updates(tmp: Path, updates: int) -> float:
-    """Updates/s of SAC's train() on a filled buffer (no env stepping)."""
+def _sac_updates(updates: int) -> dict[str, float]:
+    """Updates/s of SAC's train() on a filled buffer (no env stepping), and of a bare torch
+    SAC update of the same networks on random tensors (:mod:`bench.sac_torch_baseline`)."""
     from stable_baselines3 import SAC
 
+    from bench.sac_torch_baseline import BareSAC, sb3_parameter_count
     from workers.training.grasp_env import make_grasp_env
 
     job = _job(1, 1)
     model = SAC("MultiInputPolicy", make_grasp_env(job, 0), policy_kwargs={"net_arch": [32, 32]},
                 learning_starts=0, batch_size=256, device="cpu", seed=0, verbose=0)  # fmt: skip
     model.learn(300, progress_bar=False)  # fills the buffer
+    bare = BareSAC(model)
+    if bare.parameter_count() != sb3_parameter_count(model):
+        raise AssertionError(f"bare SAC {bare.parameter_count()} != SB3 {sb3_parameter_count(model)} parameters")
+    model.train(gradient_steps=20, batch_size=256)  # the same warm-up as the bare loop
     t0 = time.process_time()
     model.train(gradient_steps=updates, batch_size=256)
-    return updates / (time.process_time() - t0)
+    sb3 = updates / (time.process_time() - t0)
+    return {"sb3": sb3, "bare": bare.updates_per_s(updates), "actor_params": bare.parameter_count()[0],
+            "critic_params": bare.parameter_count()[1]}  # fmt: skip
 
 
 def run(quick: bool) -> dict[str, Any]:
@@ -150,7 +161,7 @@ def run(quick: bool) -> dict[str, Any]:
         ppo8 = _train("PPO", steps, steps // 4, Path(d),
                       {"n_steps": 64, "batch_size": 64, "n_epochs": 4}, n_envs=8)  # fmt: skip
         sac = _train("SAC", sac_steps, sac_steps // 3, Path(d), {"learning_starts": 100, "batch_size": 256})
-        updates_per_s = _sac_updates(Path(d), 200 if quick else 1000)
+        updates = _sac_updates(200 if quick else 1000)
     rows = [
         {"case": "raw mj_step", "env_steps_per_s": steps / raw},
         {"case": "random actions (env.step)", "env_steps_per_s": steps / rand},
@@ -160,13 +171,14 @@ def run(quick: bool) -> dict[str, Any]:
          "checkpoint_share": ppo8["checkpoint_s"] / ppo8["seconds"]},
         {"case": "SAC in a job", "env_steps_per_s": sac["steps_per_s"],
          "checkpoint_share": sac["checkpoint_s"] / sac["seconds"], "updates_per_s": sac["steps_per_s"]},
-        {"case": "SAC updates only (train())", "updates_per_s": updates_per_s},
+        {"case": "SAC updates only (train())", "updates_per_s": updates["sb3"]},
+        {"case": "bare torch SAC update (same nets)", "updates_per_s": updates["bare"]},
     ]  # fmt: skip
     return {
         "title": f"RL training throughput on ProduceGrasp-v0 ({steps} PPO steps, {sac_steps} SAC steps)",
         "rows": rows,
         "ratios": [{"metric": "env_steps_per_s", "baseline": "random actions (env.step)"},
-                   {"metric": "updates_per_s", "baseline": "SAC updates only (train())"}],
+                   {"metric": "updates_per_s", "baseline": "bare torch SAC update (same nets)"}],
         "figures": {
             "ppo_vs_random": ppo["steps_per_s"] / (steps / rand),
             "ppo_8_envs_vs_random": ppo8["steps_per_s"] / (steps / rand),
@@ -175,6 +187,9 @@ def run(quick: bool) -> dict[str, Any]:
             "sac_checkpoint_share": sac["checkpoint_s"] / sac["seconds"],
             "sac_checkpoint_bytes": sac["checkpoint_bytes"],
             "random_vs_raw": (steps / rand) / (steps / raw),
+            "sac_train_vs_bare_torch": updates["sb3"] / updates["bare"],
+            "sac_job_vs_bare_torch": sac["steps_per_s"] / updates["bare"],
+            "sac_actor_critic_params": [updates["actor_params"], updates["critic_params"]],
         },
         "goals": {"ppo_vs_random": ">= 0.5", "ppo_checkpoint_share": "<= 0.05"},
         "bound_by": "PPO: the policy's forward pass per env step and the SGD epochs; SAC: one "
@@ -191,3 +206,7 @@ if __name__ == "__main__":
     for row in result["rows"]:
         print(row)
     print(result["figures"])
+    sac = {r["case"]: r["updates_per_s"] for r in result["rows"] if "updates_per_s" in r}
+    print(f"SAC gradient updates/s: SB3 train() {sac['SAC updates only (train())']:.0f}, "
+          f"bare torch {sac['bare torch SAC update (same nets)']:.0f}, "
+          f"ratio {result['figures']['sac_train_vs_bare_torch']:.2f}")  # fmt: skip

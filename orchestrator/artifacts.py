@@ -19,7 +19,13 @@ Checkpoints of long training jobs live beside them, keyed by the job::
     checkpoints/<key>/<step>.ckpt    a resumable state (opaque bytes of the trainer)
     checkpoints/<key>/<step>.json    its sidecar (step, size, sha256), the commit mark
 
-written the same way; the newest complete, intact one is what a re-run resumes from.
+    checkpoints/<key>/best-<step>-<sha>.model   the model of the job's best evaluation so far
+    checkpoints/<key>/best-<step>-<sha>.json    its sidecar (step, score, size, sha256)
+
+written the same way; the newest complete, intact checkpoint is what a re-run resumes
+from. Pruning keeps the newest two checkpoints and never touches the best model,
+which a new best replaces (written under a new name first, the old one removed
+after): a kill at any point leaves one intact best.
 """
 
 from __future__ import annotations
@@ -239,6 +245,43 @@ class ArtifactStore:
             if meta.stem.isdigit() and (directory / f"{meta.stem}.ckpt").is_file():
                 steps.append(int(meta.stem))
         return sorted(steps)
+
+    def put_best(self, key: str, step: int, score: float, blob: bytes) -> None:
+        """Store the model of job ``key``'s best evaluation (at ``step``) durably; drop the earlier best."""
+        directory = self._checkpoint_dir(key)
+        directory.mkdir(parents=True, exist_ok=True)
+        digest = hashlib.sha256(blob).hexdigest()
+        name = f"best-{int(step):012d}-{digest[:16]}"
+        meta = {"step": int(step), "score": float(score), "size": len(blob), "sha256": digest,
+                "created": time.time()}  # fmt: skip
+        write_atomic(directory / f"{name}.model", blob)
+        write_atomic(directory / f"{name}.json", (json.dumps(meta, sort_keys=True) + "\n").encode())
+        fsync_dir(directory)
+        for old in directory.glob("best-*.json"):
+            if old.stem != name:
+                for path in (old, old.with_suffix(".model")):  # sidecar first
+                    with contextlib.suppress(FileNotFoundError):
+                        path.unlink()
+
+    def best_model(self, key: str) -> tuple[int, float, bytes] | None:
+        """(step, score, bytes) of job ``key``'s best evaluated model; None before any evaluation.
+
+        Of two (a kill between writing a new best and removing the old), the newer is taken;
+        one whose bytes do not match its sidecar is skipped.
+        """
+        found: list[tuple[float, int, float, bytes]] = []
+        for meta_path in self._checkpoint_dir(key).glob("best-*.json"):
+            try:
+                meta = json.loads(meta_path.read_text())
+                blob = meta_path.with_suffix(".model").read_bytes()
+            except (OSError, ValueError):
+                continue
+            if len(blob) == meta.get("size") and hashlib.sha256(blob).hexdigest() == meta.get("sha256"):
+                found.append((float(meta["created"]), int(meta["step"]), float(meta["score"]), blob))
+        if not found:
+            return None
+        _, step, score, blob = max(found, key=lambda f: (f[0], f[1]))
+        return step, score, blob
 
     def latest_checkpoint(self, key: str) -> tuple[int, bytes] | None:
         """(step, bytes) of the newest intact checkpoint of job ``key``; None without one.

@@ -3,7 +3,8 @@
 :class:`DurableSession` is the :class:`~workers.training.rl.TrainingSession` of a job
 run in this process (``graspcamp train``): each checkpoint is written atomically
 into the ``ArtifactStore`` under the job's key before ``checkpoint`` returns, each
-curve point into the store's ``job_curves``, and ``resume`` is the newest intact
+curve point into the store's ``job_curves``, the model of each new best evaluation
+beside the checkpoints (``keep_best``), and ``resume`` is the newest intact
 checkpoint an earlier (killed) attempt left.
 
 :class:`TrainingSink` does the same for jobs running as Ray tasks anywhere in the
@@ -20,7 +21,7 @@ from collections.abc import Callable, Iterable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from workers.training.rl import Checkpoint, RLJob, SessionBase, check_finite
+from workers.training.rl import BestModel, Checkpoint, RLJob, SessionBase, check_finite
 
 if TYPE_CHECKING:
     from orchestrator.artifacts import ArtifactStore
@@ -45,6 +46,13 @@ class DurableSession(SessionBase):
 
     def checkpoint(self, step: int, blob: bytes) -> None:
         self._artifacts.put_checkpoint(self._job.key, step, blob)
+
+    def keep_best(self, step: int, score: float, blob: bytes) -> None:
+        self._artifacts.put_best(self._job.key, step, score, blob)
+
+    def best(self) -> BestModel | None:
+        kept = self._artifacts.best_model(self._job.key)
+        return BestModel(*kept) if kept is not None else None
 
     def log(self, step: int, metrics: Mapping[str, float]) -> None:
         check_finite(self._job, step, metrics)
@@ -91,6 +99,14 @@ class TrainingSink:
         """Durable once this returns; returns the step."""
         self.artifacts.put_checkpoint(key, step, blob)
         return step
+
+    def keep_best(self, key: str, step: int, score: float, blob: bytes) -> int:
+        """The model of job ``key``'s new best evaluation, durable once this returns."""
+        self.artifacts.put_best(key, step, score, blob)
+        return step
+
+    def best(self, key: str) -> tuple[int, float, bytes] | None:
+        return self.artifacts.best_model(key)
 
     def log(self, key: str, step: int, at: float, metrics: Mapping[str, float]) -> None:
         from orchestrator.job_curves import add_point
