@@ -26,12 +26,21 @@ if TYPE_CHECKING:
 REPORT_FILES = {"md": "report.md", "html": "report.html", "json": "report.json"}
 
 
-def comparisons_from_analysis(analysis: Any) -> tuple[ComparisonSpec, ...]:
+def comparisons_from_analysis(analysis: Any, spec: Any = None) -> tuple[ComparisonSpec, ...]:
     """The spec's ``analysis.comparisons`` (orchestrator.campaign.spec.Comparison) as results' specs.
 
-    A comparison's ``blocks`` restricts both sides to those blocks.
+    A comparison's ``blocks`` restricts both sides to those blocks. With the whole ``spec``,
+    a side naming a swept policy or some of its variants pools those variants' trials
+    (``orchestrator.campaign.sweeps.selections``); one variant is just its own trials.
     """
+    from orchestrator.campaign.sweeps import selections
     from results.compare import ComparisonSpec
+
+    chosen = selections(spec) if spec is not None else {}
+
+    def members(name: str) -> tuple[str, ...] | None:
+        variants = chosen.get(name)
+        return tuple(variants) if variants and variants != [name] else None
 
     out = []
     for c in analysis.comparisons:
@@ -45,13 +54,15 @@ def comparisons_from_analysis(analysis: Any) -> tuple[ComparisonSpec, ...]:
                 metric=c.metric,
                 a_blocks=blocks,
                 b_blocks=blocks,
+                a_policies=members(c.a),
+                b_policies=members(c.b),
             )
         )
     return tuple(out)
 
 
-def spec_analysis(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None]:
-    """The stored spec's ``analysis`` section, or (None, why) when the campaign has none.
+def stored_spec(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None]:
+    """The campaign's stored spec, or (None, why) when the campaign has none.
 
     Imported campaigns have no spec; a spec that no longer validates (written for an older
     graspcamp) gives a note rather than no report at all.
@@ -61,7 +72,7 @@ def spec_analysis(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None
     from orchestrator.campaign.spec import load_text
 
     try:
-        return load_text(spec_yaml, f"<spec of {campaign}>").analysis, None
+        return load_text(spec_yaml, f"<spec of {campaign}>"), None
     except GraspcampError as e:
         first = str(e).splitlines()[0] if str(e) else type(e).__name__
         return (
@@ -91,7 +102,8 @@ def campaign_plan(
     from results.report import AnalysisPlan
 
     record = store.campaign(campaign)
-    analysis, why = spec_analysis(record.spec_yaml, campaign)
+    spec, why = stored_spec(record.spec_yaml, campaign)
+    analysis = spec.analysis if spec is not None else None
     notes = [why] if why else []
     alpha = float(analysis.alpha) if analysis is not None else 0.05
     correction = "holm" if analysis is None or analysis.holm else "none"
@@ -104,7 +116,7 @@ def campaign_plan(
             "--pair-by applies to the comparisons given with --compare",
             hint="add --compare A:B, or set pair_by in the spec's analysis section",
         )
-    specs = comparisons_from_analysis(analysis) if analysis is not None else ()
+    specs = comparisons_from_analysis(analysis, spec) if analysis is not None else ()
     return AnalysisPlan(grouping, specs, alpha, correction, strict=False), notes
 
 

@@ -38,6 +38,8 @@ class ComparisonSpec:
     """Which two policies to compare, and how.
 
     ``a_blocks``/``b_blocks`` restrict a side to those blocks (None: every block).
+    ``a_policies``/``b_policies`` make a side the pooled trials of those policies (the
+    variants of a sweep a name stands for; None: the trials of ``a`` / ``b`` itself).
     A McNemar test always pairs by trial; ``pair_by`` is set to ``trial`` for it.
     """
 
@@ -48,6 +50,8 @@ class ComparisonSpec:
     metric: str = "success"
     a_blocks: tuple[str, ...] | None = None
     b_blocks: tuple[str, ...] | None = None
+    a_policies: tuple[str, ...] | None = None
+    b_policies: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         for name, value, allowed in (
@@ -152,13 +156,19 @@ class Comparison:
             "p_value": r.p_value if r else None,
             "p_adjusted": self.p_adjusted,
             "effect_size": r.effect_size if r else None,
+            **({"a_policies": list(self.spec.a_policies)} if self.spec.a_policies else {}),
+            **({"b_policies": list(self.spec.b_policies)} if self.spec.b_policies else {}),
         }
 
 
 def _side(
-    records: Sequence[TrialRecord], policy: str, blocks: tuple[str, ...] | None
+    records: Sequence[TrialRecord],
+    policy: str,
+    blocks: tuple[str, ...] | None,
+    members: tuple[str, ...] | None = None,
 ) -> list[TrialRecord]:
-    mine = [r for r in records if r.policy == policy and r.state in ("done", "errored")]
+    names = set(members or (policy,))
+    mine = [r for r in records if r.policy in names and r.state in ("done", "errored")]
     if not mine:
         policies = sorted({r.policy for r in records if r.state in ("done", "errored")})
         close = difflib.get_close_matches(policy, policies, n=1)
@@ -364,8 +374,8 @@ def compare(
     Raises:
         ResultsError: unknown policy or block, ambiguous pairing, nothing to pair.
     """
-    a_side = _side(records, spec.a, spec.a_blocks)
-    b_side = _side(records, spec.b, spec.b_blocks)
+    a_side = _side(records, spec.a, spec.a_blocks, spec.a_policies)
+    b_side = _side(records, spec.b, spec.b_blocks, spec.b_policies)
     if spec.test == "mcnemar":
         return _mcnemar(spec, a_side, b_side, alpha)
     return _wilcoxon(spec, a_side, b_side, alpha)

@@ -71,12 +71,17 @@ def wilcoxon_signed_rank(
     ``a - b`` is exact in floating point this is ``scipy.stats.wilcoxon(a, b)``).
 
     Raises:
-        ResultsError: when there are no pairs or ``a`` and ``b`` differ in length.
+        ResultsError: when there are fewer than two pairs or ``a`` and ``b`` differ in length.
     """
     import numpy as np
     from scipy import stats
 
     _check_pairs(a, b, "a Wilcoxon test needs at least one pair")
+    if len(a) < 2:  # scipy raises a bare ValueError for one pair
+        raise ResultsError(
+            "a Wilcoxon test needs at least two pairs, got 1",
+            hint="pair more objects (or pair by cell)",
+        )
     d = np.round(np.asarray(a, dtype=float) - np.asarray(b, dtype=float), _DIFF_DECIMALS)
     nonzero = d[d != 0]
     notes: list[str] = []
@@ -124,7 +129,7 @@ def mcnemar(a: Sequence[bool], b: Sequence[bool], *, alpha: float = DEFAULT_ALPH
     uncorrected chi-square McNemar p).
 
     Raises:
-        ResultsError: when there are no pairs or ``a`` and ``b`` differ in length.
+        ResultsError: when there are fewer than two pairs or ``a`` and ``b`` differ in length.
     """
     from scipy import stats
 

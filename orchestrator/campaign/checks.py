@@ -22,6 +22,7 @@ from orchestrator.campaign.expand import Plan
 from orchestrator.campaign.rl_spec import check as rl_training_issues
 from orchestrator.campaign.sweeps import check as sweep_issues
 from orchestrator.campaign.sweeps import resolve as resolve_sweeps
+from orchestrator.campaign.sweeps import selections as select_variants
 from workers.errors import UnknownIdError, WorkerError
 from workers.policies import POLICIES
 from workers.sim import catalog
@@ -285,18 +286,34 @@ def _trained_on(spec: CampaignSpec, block: Block, base: tuple[str | int, ...]) -
 def _analysis(spec: CampaignSpec) -> list[SpecIssue]:
     out: list[SpecIssue] = []
     blocks = {b.name: b for b in spec.blocks}
+    chosen = select_variants(spec) if any(p.sweep for p in spec.policies.values()) else None
     for k, comp in enumerate(spec.analysis.comparisons):
         base = ("analysis", "comparisons", k)
+        sides = []
         for side in ("a", "b"):
             name = getattr(comp, side)
-            if name not in spec.policies:
+            if chosen is None and name not in spec.policies:
                 out.append(_unknown((*base, side), "policy", name, spec.policies))
+            elif chosen is not None and name not in chosen:
+                known = chosen if "[" in name else spec.policies  # a variant: suggest variants
+                out.append(_unknown((*base, side), "policy or variant", name, known))
+            else:
+                sides.append(set(chosen[name]) if chosen is not None else {name})
         if comp.a == comp.b:
             out.append(
                 issue(
                     (*base, "b"),
                     "compares a policy with itself",
                     "a and b name two different policies",
+                )
+            )
+        elif len(sides) == 2 and sides[0] & sides[1]:
+            shared = sorted(sides[0] & sides[1])
+            out.append(
+                issue(
+                    (*base, "b"),
+                    f"{comp.a!r} and {comp.b!r} share variant(s) {', '.join(shared[:3])}",
+                    "compare variants that differ, e.g. two batch sizes across the same seeds",
                 )
             )
         for j, b in enumerate(comp.blocks or ()):
@@ -411,7 +428,7 @@ def _comparison_overlap(spec: CampaignSpec, plan: Plan) -> list[SpecIssue]:
         sides: dict[str, list[tuple[Block, set[str]]]] = {}
         missing = False
         for side in ("a", "b"):
-            policy = getattr(comp, side)
+            policy = getattr(comp, side).partition("[")[0]  # a variant is tested where its policy is
             # Where each side is tested: (block, its test objects); conditions stay unbuilt.
             tested = [
                 (b, {o for _, o in plan.pairs(b, policy)}) for b in chosen if policy in b.policies

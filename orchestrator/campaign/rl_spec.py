@@ -6,7 +6,9 @@ still a located spec error rather than a job that fails after an hour:
 ``total_timesteps`` or ``episodes`` (one is required, integer >= 1; a trainer whose
 budget is episodes, as seed 003's SAC, reads ``episodes``), ``n_envs`` and ``checkpoint_every``
 (integers >= 1), ``stop`` (a mapping of ``mean_return`` / ``success_rate``
-thresholds and an integer ``window``), ``eval_every`` (integer >= 1). The same
+thresholds and an integer ``window``), ``eval_every`` (integer >= 1), ``evaluate``
+(``last`` or ``best``: the model the evaluation trials use; ``best`` needs
+``eval_every``). The same
 rules apply to values a ``sweep`` gives them. The algorithm's own keys are the
 algorithm's business (SB3 rejects an unknown one when the job starts).
 """
@@ -18,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 from orchestrator.campaign.errors import SpecIssue, did_you_mean, issue
 from workers.errors import UnknownIdError
 from workers.policies import POLICIES
+from workers.training.sb3 import EVALUATE_CHOICES
 
 if TYPE_CHECKING:
     from orchestrator.campaign.spec import CampaignSpec
@@ -34,6 +37,9 @@ def _positive_int(value: Any) -> bool:
 def _value_issues(key: str, value: Any, path: tuple[str | int, ...]) -> list[SpecIssue]:
     if key in POSITIVE_INTS and not _positive_int(value):
         return [issue(path, f"{key} must be an integer >= 1, got {value!r}")]
+    if key == "evaluate" and value not in EVALUATE_CHOICES:
+        return [issue(path, f"evaluate must be one of {', '.join(EVALUATE_CHOICES)}, got {value!r}",
+                      did_you_mean(str(value), EVALUATE_CHOICES))]  # fmt: skip
     if key == "stop":
         if not isinstance(value, dict):
             return [issue(path, "stop must be a mapping, e.g. {mean_return: 300}")]
@@ -70,6 +76,11 @@ def check(spec: CampaignSpec) -> list[SpecIssue]:
         for key, path in swept.items():
             for i, value in enumerate(entry.sweep[path]):
                 out += _value_issues(key, value, ("policies", name, "sweep", path, i))
+        best = hyper.get("evaluate") == "best" or "best" in entry.sweep.get("train.params.evaluate", ())
+        if best and "eval_every" not in hyper and "eval_every" not in swept:
+            where = (*base, "evaluate") if "evaluate" in hyper else ("policies", name, "sweep", "train.params.evaluate")
+            out.append(issue(where, "evaluate: best needs periodic evaluations to pick the best from",
+                             "add train.params.eval_every (steps), e.g. eval_every: 10000"))  # fmt: skip
     return out
 
 

@@ -77,6 +77,8 @@ NonNegFloat = Annotated[float, Strict(), Field(ge=0)]
 Fraction = Annotated[float, Strict(), Field(ge=0, lt=1)]
 Score = Annotated[float, Strict(), Field(ge=0, le=4)]
 Name = Annotated[str, Strict(), Field(pattern=NAME_PATTERN)]
+PolicySelector = Annotated[str, Strict(), Field(pattern=r"^[A-Za-z][A-Za-z0-9_-]{0,63}(\[[^\n]{1,1000}\])?$")]
+"""A policy, or a sweep's variant(s): ``trpo[batch_size=40000,seed=1]`` (orchestrator.campaign.sweeps)."""
 Seed = Annotated[int, Strict(), Field(ge=0, le=MAX_SEED)]
 Backend = Annotated[str, Strict(), Field(pattern=BACKEND_PATTERN)]
 
@@ -325,10 +327,14 @@ class Success(_Model):
 
 
 class Comparison(_Model):
-    """One statistical comparison of two policies in the report."""
+    """One statistical comparison of two policies in the report.
 
-    a: Name
-    b: Name
+    ``a`` and ``b`` name a policy, one variant of a swept policy, all its variants
+    (the swept policy's name) or those agreeing on some keys (``trpo[batch_size=40000]``:
+    every seed of that batch size); a side of several variants pools their trials."""
+
+    a: PolicySelector
+    b: PolicySelector
     test: Literal["wilcoxon", "mcnemar"] = "wilcoxon"
     pair_by: Literal["object", "cell"] = "object"
     """object: one pair per test object (rates); cell: per (object, condition) cell."""

@@ -18,6 +18,12 @@ same sweep gives the same names whatever the YAML's key order.
 ``resolve(spec)`` returns the spec the expansion works on: swept entries replaced
 by their variants (each with ``sweep: {}``), every block that names a swept policy
 naming its variants instead, in order. Unswept specs come back unchanged.
+
+``selections(spec)`` is what a comparison of ``analysis.comparisons`` may name: a
+policy, one variant (``trpo_sphere[batch_size=40000,seed=1]``), a swept policy's
+name for all its variants pooled, or a variant name with some keys left out for the
+variants that agree on the rest (``trpo_sphere[batch_size=40000]``: every seed of
+that batch size, pooled; the keys in the variant names' order).
 """
 
 from __future__ import annotations
@@ -34,6 +40,7 @@ if TYPE_CHECKING:
 
 ROOTS = ("params.", "train.params.")
 MAX_VARIANTS = 1000
+MAX_PARTIAL_KEYS = 6  # partial selectors (keys left out) only for sweeps of at most this many paths
 
 
 def _labels(paths: list[str]) -> dict[str, str]:
@@ -96,6 +103,28 @@ def resolve(spec: CampaignSpec) -> CampaignSpec:
     return spec.model_copy(update={"policies": policies, "blocks": blocks})
 
 
+def selections(spec: CampaignSpec) -> dict[str, list[str]]:
+    """Every name a comparison side may give -> the variants it pools (module docstring)."""
+    out: dict[str, list[str]] = {}
+    for name, entry in spec.policies.items():
+        if not entry.sweep:
+            out[name] = [name]
+            continue
+        paths = sorted(entry.sweep)
+        labels = _labels(paths)
+        out[name] = []
+        for values in itertools.product(*(entry.sweep[p] for p in paths)):
+            shown = [f"{labels[p]}={_show(v)}" for p, v in zip(paths, values, strict=True)]
+            full = f"{name}[{','.join(shown)}]"
+            out[name].append(full)
+            subsets: Any = range(1, len(shown)) if len(shown) <= MAX_PARTIAL_KEYS else ()
+            for k in subsets:
+                for chosen in itertools.combinations(shown, k):
+                    out.setdefault(f"{name}[{','.join(chosen)}]", []).append(full)
+            out[full] = [full]
+    return out
+
+
 def variant_names(spec: CampaignSpec) -> dict[str, list[str]]:
     """Policy -> its variant names (a policy without a sweep is its own single variant)."""
     return {name: [v for v, _ in variants(name, entry)] for name, entry in spec.policies.items()}
@@ -151,4 +180,4 @@ def check(spec: CampaignSpec) -> list[SpecIssue]:
     return out
 
 
-__all__ = ["MAX_VARIANTS", "check", "resolve", "variant_names", "variants"]
+__all__ = ["MAX_VARIANTS", "check", "resolve", "selections", "variant_names", "variants"]

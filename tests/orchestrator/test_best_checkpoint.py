@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from orchestrator.artifacts import ArtifactStore
+from orchestrator.store.artifacts import ArtifactStore
 
 HYPER = {"total_timesteps": 384, "checkpoint_every": 64, "eval_every": 64, "eval_episodes": 2, "evaluate": "best"}
 KWARGS = {"n_steps": 64, "batch_size": 32}
@@ -23,8 +23,8 @@ TRAINER = textwrap.dedent("""\
     import json, os, signal, sys
     import gymnasium as gym
     from stable_baselines3 import PPO
-    from orchestrator.artifacts import ArtifactStore
-    from orchestrator.training_session import DurableSession
+    from orchestrator.store.artifacts import ArtifactStore
+    from orchestrator.run.training_session import DurableSession
     from workers.training.rl import RLJob
     from workers.training.sb3 import learn
 
@@ -66,7 +66,7 @@ def _params(artifact: bytes) -> np.ndarray:
 def test_best_and_last_are_both_kept_and_the_best_survives_kill_9(tmp_path: Path) -> None:
     from stable_baselines3 import PPO
 
-    from orchestrator.training_session import DurableSession
+    from orchestrator.run.training_session import DurableSession
     from workers.training.rl import LocalSession, RLJob
     from workers.training.sb3 import learn
 

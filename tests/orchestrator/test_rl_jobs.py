@@ -196,7 +196,7 @@ def test_a_2x2_ppo_sweep_on_the_grasp_env_trains_evaluates_and_reports(
     spec.write_text("""\
 name: ppo_sweep
 seed: 3
-objects: [navel_orange]
+objects: [navel_orange, plum_tomato]
 policies:
   ppo:
     type: ppo-grasp-v1
@@ -210,6 +210,9 @@ blocks:
     policies: [ppo]
     trials: 1
 sim: {duration_s: 0.4}
+analysis:
+  comparisons:  # each learning rate across its two seeds
+    - {a: "ppo[learning_rate=0.001]", b: "ppo[learning_rate=0.0003]"}
 """)
     with pytest.raises(SystemExit) as code:
         main(["run", str(spec), "-q"])
@@ -218,10 +221,10 @@ sim: {duration_s: 0.4}
         jobs = store.jobs("ppo_sweep")
         assert len(jobs) == 4 and {j["state"] for j in jobs} == {"done"}
         rows = store.trial_rows("ppo_sweep")
-        assert sorted(r["policy"] for r in rows) == [
+        assert sorted(r["policy"] for r in rows) == sorted(2 * [  # two test objects
             "ppo[learning_rate=0.0003,seed=0]", "ppo[learning_rate=0.0003,seed=1]",
             "ppo[learning_rate=0.001,seed=0]", "ppo[learning_rate=0.001,seed=1]",
-        ]  # fmt: skip
+        ])  # fmt: skip
         assert {r["state"] for r in rows} == {"done"}
         for row in rows:  # real MuJoCo trials, logged, the trained networks acting
             summary = read_summary(store.trial(row["key"])["mcap_path"])
@@ -233,6 +236,10 @@ sim: {duration_s: 0.4}
     assert [t["policy"] for t in report["training"]] == ["ppo[learning_rate=0.001]", "ppo[learning_rate=0.0003]"]
     for row in report["training"]:
         assert row["seeds"] == [0, 1] and row["timesteps"] == 128 and len(row["iqm_ci"]) == 2
+    [comparison] = report["comparisons"]
+    assert (comparison["a"], comparison["b"]) == ("ppo[learning_rate=0.001]", "ppo[learning_rate=0.0003]")
+    assert comparison["a_policies"] == ["ppo[learning_rate=0.001,seed=0]", "ppo[learning_rate=0.001,seed=1]"]
+    assert comparison["n_pairs"] == 2  # per test object, the rates of both seeds' trials pooled
     assert (out / "learning_curves.png").stat().st_size > 1000 and "## Training" in (out / "report.md").read_text()
     events = sorted((out / "tensorboard").glob("ppo*/events.out.tfevents.*"))
     assert len(events) == 4

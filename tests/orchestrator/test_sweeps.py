@@ -91,6 +91,8 @@ def test_bad_sweeps_are_located_errors(sweep: str, message: str) -> None:
         ("{total_timesteps: 0}", "total_timesteps must be an integer >= 1, got 0"),
         ("{total_timesteps: 10, n_envs: 1.5}", "n_envs must be an integer >= 1, got 1.5"),
         ("{total_timesteps: 10, stop: {mean_retrun: 3}}", "did you mean 'mean_return'?"),
+        ("{total_timesteps: 10, eval_every: 5, evaluate: bset}", "did you mean 'best'?"),
+        ("{total_timesteps: 10, evaluate: best}", "evaluate: best needs periodic evaluations"),
     ],
 )
 def test_rl_training_settings_are_checked_where_they_are_written(train_params: str, message: str) -> None:
@@ -103,3 +105,65 @@ def test_rl_training_settings_are_checked_where_they_are_written(train_params: s
 def test_swept_training_settings_are_checked_too() -> None:
     with pytest.raises(SpecError, match=r"sweep.*total_timesteps must be an integer >= 1, got -5"):
         load_text(spec("{train.params.total_timesteps: [100, -5]}"), "s.yaml")
+
+
+COMPARED = """
+analysis:
+  comparisons:
+    - {{a: {a}, b: {b}}}
+"""
+
+
+def compared(a: str, b: str) -> str:
+    return spec("{train.seed: [0, 1], train.params.batch_size: [32, 64]}") + COMPARED.format(a=a, b=b)
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "pooled"),
+    [
+        ("'ppo[batch_size=32,seed=0]'", "'ppo[batch_size=64,seed=0]'", ["ppo[batch_size=32,seed=0]"]),
+        # each batch size across its seeds
+        ("'ppo[batch_size=32]'", "'ppo[batch_size=64]'", ["ppo[batch_size=32,seed=0]", "ppo[batch_size=32,seed=1]"]),
+        ("ppo", "calm", ["ppo[batch_size=32,seed=0]", "ppo[batch_size=32,seed=1]",
+                         "ppo[batch_size=64,seed=0]", "ppo[batch_size=64,seed=1]"]),  # the whole sweep
+    ],
+)
+def test_a_comparison_may_name_sweep_variants(a: str, b: str, pooled: list[str]) -> None:
+    from orchestrator.campaign.sweeps import selections
+
+    loaded = load_text(compared(a, b), "s.yaml")
+    assert selections(loaded)[loaded.analysis.comparisons[0].a] == pooled
+
+
+@pytest.mark.parametrize(
+    ("a", "b", "message", "line"),
+    [
+        ("'ppo[batch_size=23,seed=0]'", "calm", "did you mean 'ppo[batch_size=32,seed=0]'", 21),
+        ("calm", "'ppo[bach_size=64]'", "did you mean 'ppo[batch_size=64]'", 21),
+        ("'ppo[seed=0]'", "ppo", "share variant(s) ppo[batch_size=32,seed=0]", 21),
+    ],
+)
+def test_a_wrong_variant_in_a_comparison_is_a_located_error(a: str, b: str, message: str, line: int) -> None:
+    with pytest.raises(SpecError) as e:
+        load_text(compared(a, b), "s.yaml")
+    text = str(e.value)
+    assert message in text and f"s.yaml:{line}:" in text and "analysis.comparisons[0]" in text
+
+
+def test_stored_specs_of_generated_trials_keep_their_own_mappings() -> None:
+    # Trials come one at a time and their mappings are freed after their cell: the row
+    # encoder's memo once took a freed mapping's id for the next one's and stored a
+    # variant's policy params {hidden: [16]} as another trial's object overrides.
+    import json
+
+    from orchestrator.campaign.expand import iter_trials
+    from orchestrator.store.rows import Memo, spec_json
+
+    text = spec("{train.seed: [0, 1, 2], train.params.learning_rate: [0.001, 0.0003]}")
+    text = text.replace("objects: [navel_orange]\npolicies", "objects: [navel_orange, plum_tomato]\npolicies")
+    memo: Memo = {}
+    trials = 0
+    for t in iter_trials(load_text(text)):
+        assert json.loads(spec_json(t, memo)) == json.loads(json.dumps(t.to_dict(), default=str))
+        trials += 1
+    assert trials == 28

@@ -181,3 +181,24 @@ def test_mcnemar_pairs_by_trial_index_when_seeds_differ() -> None:
     # An index the records already carry (a CSV trial column) is kept.
     (kept,) = number_trials([TrialRecord(key="k", policy="a", object="o", extras={"trial": 7})])
     assert kept.trial == 7
+
+
+def test_a_side_of_several_variants_pools_their_trials() -> None:
+    # Two training seeds per batch size (a sweep's variants), four objects, 4 trials each.
+    wins = {("b40k", 0): [4, 3, 4, 2], ("b40k", 1): [2, 3, 0, 2], ("b80k", 0): [1, 0, 2, 1], ("b80k", 1): [1, 1, 0, 0]}
+    records = [
+        TrialRecord(f"{batch}-{seed}-{obj}-{i}", f"trpo[batch_size={batch},seed={seed}]", f"obj{obj}",
+                    block="eval", seed=i, success=i < k)
+        for (batch, seed), counts in wins.items() for obj, k in enumerate(counts) for i in range(4)
+    ]  # fmt: skip
+    seeds = ("trpo[batch_size={},seed=0]", "trpo[batch_size={},seed=1]")
+    spec = ComparisonSpec("trpo[batch_size=b40k]", "trpo[batch_size=b80k]",
+                          a_policies=tuple(s.format("b40k") for s in seeds),
+                          b_policies=tuple(s.format("b80k") for s in seeds))  # fmt: skip
+    c = compare(records, spec)
+    assert [(p.a_n, p.a_value, p.b_n, p.b_value) for p in c.pairs] == [
+        (8, 6 / 8, 8, 2 / 8), (8, 6 / 8, 8, 1 / 8), (8, 4 / 8, 8, 2 / 8), (8, 4 / 8, 8, 1 / 8),
+    ]  # fmt: skip
+    assert c.as_dict()["a_policies"] == list(spec.a_policies or ())
+    with pytest.raises(ResultsError, match="no finished trials of policy 'trpo\\[batch_size=b40k\\]'"):
+        compare(records, ComparisonSpec("trpo[batch_size=b40k]", "trpo[batch_size=b80k,seed=0]"))
