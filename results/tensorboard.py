@@ -22,8 +22,11 @@ SB3_TAGS = {
     "ep_len": "rollout/ep_len_mean",
     "success_rate": "rollout/success_rate",
     "episodes": "time/episodes",
+    "eval_return": "eval/mean_reward",
+    "eval_success_rate": "eval/success_rate",
 }
-"""Curve metrics under the tags SB3's own TensorBoard logs use; the rest go under ``train/``."""
+"""Curve metrics under the tags SB3's own TensorBoard logs use (its EvalCallback's for the
+periodic evaluations); the rest go under ``train/``."""
 
 
 def tag(metric: str) -> str:
