@@ -38,7 +38,7 @@ from workers.sim.hands import Hand
 from workers.sim.monitor import TrialMonitor
 from workers.sim.plan import PlanOptions, PrehensilePlan, make_plan
 from workers.sim.randomize import Draw, Randomization
-from workers.sim.render import RENDER_MODES, FrameRenderer
+from workers.sim.render import RENDER_MODES, FrameRenderer, available_modes
 from workers.sim.rewards import REWARDS, RewardFn
 from workers.sim.scene import (
     CONTACT_SLOTS,
@@ -172,7 +172,8 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
         )
         self.steps = 0
         self._expected_time = 0.0
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt)}
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / self.dt),
+                         "render_modes": available_modes(RENDER_MODES)}  # fmt: skip
         self._frames: FrameRenderer | None = None
 
     def render(self) -> np.ndarray | None:

@@ -6,10 +6,19 @@ asks for by default) trains on a machine without any. A frame requested where
 no backend works raises :class:`~workers.errors.WorkerError` saying what to set.
 Headless Linux defaults to EGL (``workers.sim`` sets ``MUJOCO_GL=egl`` when
 neither ``MUJOCO_GL`` nor ``DISPLAY`` is set, before MuJoCo is imported).
+
+``human`` opens MuJoCo's viewer, which needs a display: where there is none (Linux
+without ``DISPLAY`` or ``WAYLAND_DISPLAY``) GLFW's failure makes MuJoCo exit the
+whole process, so :func:`open_viewer` refuses first with a clear error, and an env's
+``metadata["render_modes"]`` (:func:`available_modes`) leaves ``human`` out, so
+``check_env``'s render checks try only the modes that can work here.
 """
 
 from __future__ import annotations
 
+import os
+import sys
+from collections.abc import Iterable
 from typing import Any
 
 import mujoco
@@ -19,6 +28,48 @@ from workers.errors import WorkerError
 
 RENDER_MODES = ("human", "rgb_array", "depth_array")
 DEFAULT_SIZE = (240, 320)  # height, width: small enough for a training video
+
+
+def has_display() -> bool:
+    """Whether a window can open here (Linux: ``DISPLAY`` or ``WAYLAND_DISPLAY`` is set)."""
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+def available_modes(modes: Iterable[str]) -> list[str]:
+    """``modes`` without ``human`` where no display exists (an env's ``metadata["render_modes"]``)."""
+    return [m for m in modes if m != "human" or has_display()]
+
+
+def open_viewer(model: mujoco.MjModel, data: mujoco.MjData) -> Any:
+    """MuJoCo's passive viewer; a :class:`WorkerError` (not a process exit) without a display."""
+    if not has_display():
+        raise WorkerError(
+            "render_mode 'human' needs a display: neither DISPLAY nor WAYLAND_DISPLAY is set",
+            hint="use render_mode='rgb_array' on a machine without one",
+        )
+    try:
+        import mujoco.viewer
+
+        return mujoco.viewer.launch_passive(model, data)
+    except Exception as e:
+        raise WorkerError(
+            f"render_mode 'human' needs a display: {type(e).__name__}: {e}",
+            hint="use render_mode='rgb_array' on a machine without one",
+        ) from e
+
+
+def open_renderer(model: mujoco.MjModel, height: int, width: int) -> Any:
+    """A ``mujoco.Renderer``; a :class:`WorkerError` saying what to set where no GL backend works."""
+    try:
+        return mujoco.Renderer(model, height, width)
+    except Exception as e:  # no GL platform: GLFW without a display, no EGL library...
+        raise WorkerError(
+            f"no OpenGL backend to render frames: {type(e).__name__}: {e}",
+            hint="set MUJOCO_GL=egl (GPU or Mesa EGL) or MUJOCO_GL=osmesa, "
+            "or train without rendering (render_mode=None)",
+        ) from e
 
 
 class FrameRenderer:
@@ -53,27 +104,12 @@ class FrameRenderer:
 
     def _open(self) -> Any:
         if self._renderer is None:
-            try:
-                self._renderer = mujoco.Renderer(self.model, self.height, self.width)
-            except Exception as e:  # no GL platform: GLFW without a display, no EGL library...
-                raise WorkerError(
-                    f"no OpenGL backend to render frames: {type(e).__name__}: {e}",
-                    hint="set MUJOCO_GL=egl (GPU or Mesa EGL) or MUJOCO_GL=osmesa, "
-                    "or train without rendering (render_mode=None)",
-                ) from e
+            self._renderer = open_renderer(self.model, self.height, self.width)
         return self._renderer
 
     def _show(self, data: mujoco.MjData) -> None:
         if self._viewer is None:
-            try:
-                import mujoco.viewer
-
-                self._viewer = mujoco.viewer.launch_passive(self.model, data)
-            except Exception as e:
-                raise WorkerError(
-                    f"render_mode 'human' needs a display: {type(e).__name__}: {e}",
-                    hint="use render_mode='rgb_array' on a machine without one",
-                ) from e
+            self._viewer = open_viewer(self.model, data)
         self._viewer.sync()
 
     def close(self) -> None:

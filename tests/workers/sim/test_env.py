@@ -120,3 +120,39 @@ def test_randomization_moves_and_resizes_the_object() -> None:
     assert float(env.model.geom_size[env.scene.object_geom][0]) == env.base_object.size_m[0]
     with pytest.raises(WorkerError, match="did you mean 'pose_jitter_m'"):
         env.reset(seed=0, options={"randomization": {"pose_jitter": 0.1}})
+
+
+def test_sb3_vec_env_helpers_and_gymnasiums_render_checks_work(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The 2026-12-16 failure: make_vec_env asks for render_mode="rgb_array".
+    from stable_baselines3.common.env_util import make_vec_env
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    venv = make_vec_env(workers.sim.ENV_ID, n_envs=2, env_kwargs={"object": "navel_orange"})
+    venv.reset()
+    venv.step(np.zeros((2, 10), dtype=np.float32))
+    try:
+        frame = venv.render()
+    except WorkerError as e:  # a machine without any GL backend: the clear error, then stop
+        assert "no OpenGL backend" in str(e)
+        pytest.skip(f"no OpenGL backend here: {e}")
+    finally:
+        venv.close()
+    assert frame is not None and frame.dtype == np.uint8 and frame.ndim == 3
+    env = gym.make(workers.sim.ENV_ID, object="navel_orange", render_mode="rgb_array")
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array", "depth_array"]  # no display: no human
+    check_env(env.unwrapped)  # with its render checks: every listed mode, one env each
+    env.close()
+
+
+def test_human_rendering_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    # MuJoCo's viewer without a display makes GLFW fail and MuJoCo exit the process.
+    from workers.sim.five_finger.env import HandGraspEnv
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    for env in (ProduceGraspEnv("navel_orange", render_mode="human"), HandGraspEnv("sphere", render_mode="human")):
+        env.reset(seed=0)
+        with pytest.raises(WorkerError, match="needs a display"):
+            env.render()
+        env.close()

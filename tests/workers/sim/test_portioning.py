@@ -86,3 +86,23 @@ def test_augmentation_changes_what_the_agent_sees_not_the_scene() -> None:
     b, _ = aug.reset(seed=9)
     assert plain.scene.last_weight_g == pytest.approx(aug.scene.last_weight_g)
     assert not np.array_equal(a["image"], b["image"]) and a["weights"][1] != b["weights"][1]
+
+
+def test_the_portioning_env_renders_for_sb3s_vec_env_helpers(monkeypatch: pytest.MonkeyPatch) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from workers.sim.portioning import ENV_ID
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    venv = make_vec_env(ENV_ID, n_envs=1)  # asks for render_mode="rgb_array"
+    venv.reset()
+    try:
+        frame = venv.render()
+    except WorkerError as e:
+        assert "no OpenGL backend" in str(e)
+        pytest.skip(f"no OpenGL backend here: {e}")
+    finally:
+        venv.close()
+    assert frame is not None and frame.shape[2] == 3 and frame.dtype == np.uint8
+    assert venv.get_attr("metadata")[0]["render_modes"] == ["rgb_array", "depth_array"]

@@ -47,6 +47,7 @@ from workers.sim.five_finger.hand import (
 )
 from workers.sim.five_finger.scene import FiveFingerScene, SceneOptions, compile_scene
 from workers.sim.randomize import Randomization
+from workers.sim.render import available_modes, open_renderer, open_viewer
 
 DEFAULT_RANDOMIZATION: Mapping[str, Any] = {"pose_jitter_m": 0.04}
 N_PROPRIO = 2 * len(JOINTS) + 3  # 53
@@ -109,7 +110,8 @@ class HandGraspEnv(gym.Env[np.ndarray, np.ndarray]):
         self._render_size = render_size
         self._renderer: Any = None
         self._viewer: Any = None
-        self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip))}
+        self.metadata = {**self.metadata, "render_fps": round(1.0 / (timestep * frame_skip)),
+                         "render_modes": available_modes(type(self).metadata["render_modes"])}  # fmt: skip
         n_obs = N_PROPRIO + (N_TOUCH if self.touch else 0)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, (n_obs,), np.float32)
         self.action_space = gym.spaces.Box(-1.0, 1.0, (16,), np.float32)
@@ -253,14 +255,12 @@ class HandGraspEnv(gym.Env[np.ndarray, np.ndarray]):
         if self.render_mode == "rgb_array":
             if self._renderer is None:
                 h, w = self._render_size
-                self._renderer = mujoco.Renderer(self.model, height=h, width=w)
+                self._renderer = open_renderer(self.model, h, w)
             self._renderer.update_scene(self.data, camera="overview")
             return np.asarray(self._renderer.render())
         if self.render_mode == "human":
             if self._viewer is None:
-                from mujoco import viewer
-
-                self._viewer = viewer.launch_passive(self.model, self.data)
+                self._viewer = open_viewer(self.model, self.data)
             self._viewer.sync()
         return None
 

@@ -48,6 +48,7 @@ from workers.sim.portioning.scene import (
     GraspResult,
     PortioningScene,
 )
+from workers.sim.render import RENDER_MODES, FrameRenderer, available_modes
 
 MASK_MIN_HEIGHT_M = 0.003
 REFILL_BELOW = 0.7
@@ -76,7 +77,7 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
             must not end a run; trials raise, so the failure is an error, not a grasp).
     """
 
-    metadata: dict[str, Any] = {"render_modes": []}  # noqa: RUF012 (gymnasium's convention)
+    metadata: dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 1}  # noqa: RUF012
 
     def __init__(
         self,
@@ -92,7 +93,13 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         replenish_every: int = int(SCENE_DEFAULTS["replenish_every"]),
         augmentation: bool = False,
         recover_physics: bool = False,
+        render_mode: str | None = None,
     ) -> None:
+        if render_mode is not None and render_mode not in RENDER_MODES:
+            raise WorkerError(f"render_mode {render_mode!r} is not supported", hint="one of " + ", ".join(RENDER_MODES))
+        self.render_mode = render_mode
+        self.metadata = {**self.metadata, "render_modes": available_modes(RENDER_MODES)}
+        self._frames: FrameRenderer | None = None
         if not (0 < target_g < MAX_WEIGHT_G) or sigma_g <= 0 or tolerance_g <= 0 or max_grasps < 1:
             raise WorkerError(
                 f"portioning env: target_g={target_g}, sigma_g={sigma_g}, tolerance_g={tolerance_g}, "
@@ -127,6 +134,19 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         self.episodes = 0
 
     # ------------------------------------------------------------------ gym API
+
+    def render(self) -> np.ndarray | None:
+        """A frame of the tray (one per grasp: ``render_fps`` 1) in ``render_mode``; None without one."""
+        if self.render_mode is None:
+            return None
+        if self._frames is None:
+            self._frames = FrameRenderer(self.scene.model, self.render_mode)
+        return self._frames.render(self.scene.data)
+
+    def close(self) -> None:
+        if self._frames is not None:
+            self._frames.close()
+            self._frames = None
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
