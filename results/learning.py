@@ -131,38 +131,53 @@ def _grid(members: Sequence[TrainingRun], metric: str) -> tuple[np.ndarray, np.n
     return steps, values
 
 
+PANELS = (("mean_return", "eval_return", "mean episode return"), ("success_rate", "eval_success_rate", "success rate"))
+"""(training metric, its periodic evaluation's, y label) of each panel of the plot."""
+
+
 def learning_curve_plot(runs: Sequence[TrainingRun]) -> bytes | None:
-    """Mean return (and success rate, when logged) against timesteps, one line per group."""
+    """The PNG of :func:`learning_curve_figure` (None without any curve point)."""
+    from results.plots import png_bytes
+
+    fig = learning_curve_figure(runs)
+    return png_bytes(fig) if fig is not None else None
+
+
+def learning_curve_figure(runs: Sequence[TrainingRun]) -> Any:
+    """Mean return and success rate against timesteps, one line per group (band: 95% interval
+    across its seeds); the periodic evaluations (``eval_every``), where logged, dashed beside them."""
     if not any(r.points for r in runs):
         return None
     from matplotlib.figure import Figure
 
-    from results.plots import png_bytes, qualitative
+    from results.plots import qualitative
 
-    metrics = [m for m in ("mean_return", "success_rate") if any(p.get(m) is not None for r in runs for p in r.points)]
-    fig = Figure(figsize=(5.5 * len(metrics), 3.6))
+    logged = {m for r in runs for p in r.points for m, v in p.items() if v is not None}
+    panels = [panel for panel in PANELS if logged & set(panel[:2])]
+    fig = Figure(figsize=(5.5 * len(panels), 3.6))
     groups: dict[str, list[TrainingRun]] = {}
     for r in runs:
         groups.setdefault(r.group, []).append(r)
-    for k, metric in enumerate(metrics):
-        ax = fig.add_subplot(1, len(metrics), k + 1)
+    for k, (train_metric, eval_metric, label) in enumerate(panels):
+        ax = fig.add_subplot(1, len(panels), k + 1)
         for i, (group, members) in enumerate(groups.items()):
-            grid = _grid(members, metric)
-            if grid is None:
-                continue
-            steps, values = grid
-            mean = np.nanmean(values, axis=0)
             color = qualitative(i)
-            ax.plot(steps, mean, color=color, label=f"{group} (n={len(members)})", linewidth=1.5)
-            if values.shape[0] > 1:
-                lo, hi = _band(values)
-                ax.fill_between(steps, lo, hi, color=color, alpha=0.2, linewidth=0)
+            for metric, style in ((train_metric, "-"), (eval_metric, "--")):
+                grid = _grid(members, metric)
+                if grid is None:
+                    continue
+                steps, values = grid
+                name = f"{group} (n={len(members)})" + (", evaluation" if metric == eval_metric else "")
+                ax.plot(steps, np.nanmean(values, axis=0), style, color=color, label=name, linewidth=1.5)
+                if values.shape[0] > 1:
+                    lo, hi = _band(values)
+                    ax.fill_between(steps, lo, hi, color=color, alpha=0.2 if style == "-" else 0.1, linewidth=0)
         ax.set_xlabel("timesteps")
-        ax.set_ylabel("mean episode return" if metric == "mean_return" else "success rate")
+        ax.set_ylabel(label)
         ax.grid(alpha=0.3)
         if k == 0:
             ax.legend(fontsize=7, frameon=False)
-    return png_bytes(fig)
+    return fig
 
 
 def _band(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -179,5 +194,6 @@ def _band(values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 __all__ = [
-    "TrainingRun", "final_return_table", "iqm", "learning_curve_plot", "seed_group", "stratified_bootstrap_ci",
+    "PANELS", "TrainingRun", "final_return_table", "iqm", "learning_curve_figure", "learning_curve_plot", "seed_group",
+    "stratified_bootstrap_ci",
 ]  # fmt: skip

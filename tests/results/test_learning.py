@@ -57,3 +57,20 @@ def test_event_files_are_tfrecords_with_checked_crcs() -> None:
     broken[-5] ^= 0xFF
     with pytest.raises(ValueError, match="CRC"):
         read_scalars(bytes(broken))
+
+
+def test_periodic_evaluations_are_drawn_beside_the_training_curves() -> None:
+    from results.learning import learning_curve_figure
+
+    def points(seed: int) -> tuple[dict[str, float], ...]:
+        return tuple({"step": 100 * i, "at": float(i), "mean_return": float(i + seed), "success_rate": 0.1 * i,
+                      **({"eval_return": 2.0 * i, "eval_success_rate": 0.2 * i} if i % 2 == 0 else {})}
+                     for i in range(1, 5))  # fmt: skip
+
+    runs = [TrainingRun("ppo[seed=0]", "j0", 0, points(0)), TrainingRun("ppo[seed=1]", "j1", 1, points(1))]
+    fig = learning_curve_figure(runs)
+    returns, successes = fig.axes
+    assert [line.get_label() for line in returns.get_lines()] == ["ppo (n=2)", "ppo (n=2), evaluation"]
+    assert [line.get_linestyle() for line in successes.get_lines()] == ["-", "--"]
+    np.testing.assert_allclose(returns.get_lines()[1].get_ydata(), [4.0, 8.0])  # both seeds' evaluations
+    np.testing.assert_allclose(returns.get_lines()[0].get_ydata(), [1.5, 2.5, 3.5, 4.5])
