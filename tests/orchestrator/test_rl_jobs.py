@@ -203,7 +203,8 @@ policies:
     params: {hidden: [8]}
     train:
       objects: [navel_orange]
-      params: {total_timesteps: 128, n_envs: 2, checkpoint_every: 64, n_steps: 32, batch_size: 64, n_epochs: 1}
+      params: {total_timesteps: 128, n_envs: 2, checkpoint_every: 64, n_steps: 32, batch_size: 64, n_epochs: 1,
+               eval_every: 64, eval_episodes: 1}
     sweep: {train.params.learning_rate: [0.001, 0.0003], train.seed: [0, 1]}
 blocks:
   - name: eval
@@ -230,7 +231,12 @@ analysis:
             summary = read_summary(store.trial(row["key"])["mcap_path"])
             assert summary["metadata"]["policy_type"] == "ppo-grasp-v1"
         for job in jobs:
-            assert [p["step"] for p in curve(store, job["key"])] == [64, 128]
+            points = curve(store, job["key"])
+            assert [p["step"] for p in points] == [64, 128]
+            # the best evaluation's model, kept through the sink beside the last checkpoint
+            best = artifacts(graspcamp_home).best_model(job["key"])
+            assert best is not None and best[1] == max(p["eval_return"] for p in points)
+            assert artifacts(graspcamp_home).checkpoint_steps(job["key"]) == [64, 128]
     out = graspcamp_home / "ppo_sweep"
     report = json.loads((out / "report.json").read_text())
     assert [t["policy"] for t in report["training"]] == ["ppo[learning_rate=0.001]", "ppo[learning_rate=0.0003]"]
