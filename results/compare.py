@@ -15,13 +15,12 @@ cell with transfer cells; such an ambiguity is an error that says how to name a 
 
 from __future__ import annotations
 
-import difflib
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
-from results.errors import ResultsError
+from results.errors import ResultsError, did_you_mean
 from results.records import TrialRecord
 from results.stats import DEFAULT_ALPHA, PairedResult, holm, mcnemar, wilcoxon_signed_rank
 
@@ -38,6 +37,8 @@ class ComparisonSpec:
     """Which two policies to compare, and how.
 
     ``a_blocks``/``b_blocks`` restrict a side to those blocks (None: every block).
+    ``a_policies``/``b_policies`` make a side the pooled trials of those policies (the
+    variants of a sweep a name stands for; None: the trials of ``a`` / ``b`` itself).
     A McNemar test always pairs by trial; ``pair_by`` is set to ``trial`` for it.
     """
 
@@ -48,6 +49,8 @@ class ComparisonSpec:
     metric: str = "success"
     a_blocks: tuple[str, ...] | None = None
     b_blocks: tuple[str, ...] | None = None
+    a_policies: tuple[str, ...] | None = None
+    b_policies: tuple[str, ...] | None = None
 
     def __post_init__(self) -> None:
         for name, value, allowed in (
@@ -56,8 +59,8 @@ class ComparisonSpec:
             ("metric", self.metric, METRICS),
         ):
             if value not in allowed:
-                close = difflib.get_close_matches(value, allowed, n=1)
-                hint = f"did you mean {close[0]!r}? " if close else ""
+                hint = did_you_mean(value, allowed)
+                hint += " " if hint else ""
                 raise ResultsError(
                     f"comparison {self.a}:{self.b}: unknown {name} {value!r}",
                     hint=f"{hint}one of {', '.join(allowed)}",
@@ -152,17 +155,23 @@ class Comparison:
             "p_value": r.p_value if r else None,
             "p_adjusted": self.p_adjusted,
             "effect_size": r.effect_size if r else None,
+            **({"a_policies": list(self.spec.a_policies)} if self.spec.a_policies else {}),
+            **({"b_policies": list(self.spec.b_policies)} if self.spec.b_policies else {}),
         }
 
 
 def _side(
-    records: Sequence[TrialRecord], policy: str, blocks: tuple[str, ...] | None
+    records: Sequence[TrialRecord],
+    policy: str,
+    blocks: tuple[str, ...] | None,
+    members: tuple[str, ...] | None = None,
 ) -> list[TrialRecord]:
-    mine = [r for r in records if r.policy == policy and r.state in ("done", "errored")]
+    names = set(members or (policy,))
+    mine = [r for r in records if r.policy in names and r.state in ("done", "errored")]
     if not mine:
         policies = sorted({r.policy for r in records if r.state in ("done", "errored")})
-        close = difflib.get_close_matches(policy, policies, n=1)
-        hint = f"did you mean {close[0]!r}? " if close else ""
+        hint = did_you_mean(policy, policies)
+        hint += " " if hint else ""
         raise ResultsError(
             f"no finished trials of policy {policy!r}",
             hint=f"{hint}policies with finished trials: {', '.join(policies) or 'none'}",
@@ -364,8 +373,8 @@ def compare(
     Raises:
         ResultsError: unknown policy or block, ambiguous pairing, nothing to pair.
     """
-    a_side = _side(records, spec.a, spec.a_blocks)
-    b_side = _side(records, spec.b, spec.b_blocks)
+    a_side = _side(records, spec.a, spec.a_blocks, spec.a_policies)
+    b_side = _side(records, spec.b, spec.b_blocks, spec.b_policies)
     if spec.test == "mcnemar":
         return _mcnemar(spec, a_side, b_side, alpha)
     return _wilcoxon(spec, a_side, b_side, alpha)

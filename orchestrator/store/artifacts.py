@@ -1,4 +1,4 @@
-"""The content-addressed store of training artifacts, and the in-process job runner.
+"""The content-addressed store of training artifacts, and the order of a training graph.
 
 An artifact is the bytes a training job produced (a demonstration set, a fitted
 policy), stored under the job's key. Keys hash the job's content only, so two
@@ -19,7 +19,13 @@ Checkpoints of long training jobs live beside them, keyed by the job::
     checkpoints/<key>/<step>.ckpt    a resumable state (opaque bytes of the trainer)
     checkpoints/<key>/<step>.json    its sidecar (step, size, sha256), the commit mark
 
-written the same way; the newest complete, intact one is what a re-run resumes from.
+    checkpoints/<key>/best-<step>-<sha>.model   the model of the job's best evaluation so far
+    checkpoints/<key>/best-<step>-<sha>.json    its sidecar (step, score, size, sha256)
+
+written the same way; the newest complete, intact checkpoint is what a re-run resumes
+from. Pruning keeps the newest two checkpoints and never touches the best model,
+which a new best replaces (written under a new name first, the old one removed
+after): a kill at any point leaves one intact best.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ import json
 import os
 import re
 import time
-from collections.abc import Callable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -80,7 +86,7 @@ class ArtifactStore:
     """Training artifacts under ``root`` (created on first write).
 
     Args:
-        root: the directory, usually ``orchestrator.store.layout.artifacts_dir()``.
+        root: the directory, usually a store's ``layout.artifacts``.
     """
 
     def __init__(self, root: str | os.PathLike[str]) -> None:
@@ -240,6 +246,43 @@ class ArtifactStore:
                 steps.append(int(meta.stem))
         return sorted(steps)
 
+    def put_best(self, key: str, step: int, score: float, blob: bytes) -> None:
+        """Store the model of job ``key``'s best evaluation (at ``step``) durably; drop the earlier best."""
+        directory = self._checkpoint_dir(key)
+        directory.mkdir(parents=True, exist_ok=True)
+        digest = hashlib.sha256(blob).hexdigest()
+        name = f"best-{int(step):012d}-{digest[:16]}"
+        meta = {"step": int(step), "score": float(score), "size": len(blob), "sha256": digest,
+                "created": time.time()}  # fmt: skip
+        write_atomic(directory / f"{name}.model", blob)
+        write_atomic(directory / f"{name}.json", (json.dumps(meta, sort_keys=True) + "\n").encode())
+        fsync_dir(directory)
+        for old in directory.glob("best-*.json"):
+            if old.stem != name:
+                for path in (old, old.with_suffix(".model")):  # sidecar first
+                    with contextlib.suppress(FileNotFoundError):
+                        path.unlink()
+
+    def best_model(self, key: str) -> tuple[int, float, bytes] | None:
+        """(step, score, bytes) of job ``key``'s best evaluated model; None before any evaluation.
+
+        Of two (a kill between writing a new best and removing the old), the newer is taken;
+        one whose bytes do not match its sidecar is skipped.
+        """
+        found: list[tuple[float, int, float, bytes]] = []
+        for meta_path in self._checkpoint_dir(key).glob("best-*.json"):
+            try:
+                meta = json.loads(meta_path.read_text())
+                blob = meta_path.with_suffix(".model").read_bytes()
+            except (OSError, ValueError):
+                continue
+            if len(blob) == meta.get("size") and hashlib.sha256(blob).hexdigest() == meta.get("sha256"):
+                found.append((float(meta["created"]), int(meta["step"]), float(meta["score"]), blob))
+        if not found:
+            return None
+        _, step, score, blob = max(found, key=lambda f: (f[0], f[1]))
+        return step, score, blob
+
     def latest_checkpoint(self, key: str) -> tuple[int, bytes] | None:
         """(step, bytes) of the newest intact checkpoint of job ``key``; None without one.
 
@@ -260,13 +303,6 @@ class ArtifactStore:
 
 def _sidecar_bytes(info: ArtifactInfo) -> bytes:
     return (json.dumps(info.to_dict(), indent=2, sort_keys=True) + "\n").encode()
-
-
-# ---------------------------------------------------------------------------
-# running a training graph in this process
-
-Progress = Callable[[TrainingJob, str, float], None]
-"""``progress(job, state, seconds)`` with state ``cached`` or ``done``."""
 
 
 def order_jobs(jobs: Sequence[TrainingJob], store: ArtifactStore | None = None) -> list[TrainingJob]:
@@ -306,46 +342,3 @@ def order_jobs(jobs: Sequence[TrainingJob], store: ArtifactStore | None = None) 
     for job in by_key.values():
         visit(job, ())
     return ordered
-
-
-def run_jobs_in_process(
-    jobs: Sequence[TrainingJob],
-    store: ArtifactStore,
-    campaign: str | None,
-    progress: Progress | None = None,
-) -> dict[str, int]:
-    """Run every job whose artifact is missing, in dependency order, in this process.
-
-    Existing artifacts are never recomputed (only tagged with ``campaign``).
-
-    Returns:
-        ``{"ran": n, "cached": m}``.
-    """
-    from workers.trial import run_training_job
-
-    counts = {"ran": 0, "cached": 0}
-    for job in order_jobs(jobs, store):
-        t0 = time.perf_counter()
-        if store.has(job.key):
-            if campaign:
-                store.tag(job.key, campaign)
-            counts["cached"] += 1
-            if progress:
-                progress(job, "cached", time.perf_counter() - t0)
-            continue
-        inputs = {dep: store.get(dep) for dep in job.depends_on}
-        session = None
-        if job.kind == "rl":  # checkpoints into the store: a killed `graspcamp train` resumes
-            from orchestrator.run.training_session import DurableSession
-            from workers.policies.training import rl_job
-
-            session = DurableSession(rl_job(job), store)
-        data = run_training_job(job, inputs, session)
-        store.put(
-            job.key, data, kind=job.kind, object=job.object, policy_type=job.policy_type,
-            campaign=campaign,
-        )
-        counts["ran"] += 1
-        if progress:
-            progress(job, "done", time.perf_counter() - t0)
-    return counts

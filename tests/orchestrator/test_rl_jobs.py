@@ -196,20 +196,24 @@ def test_a_2x2_ppo_sweep_on_the_grasp_env_trains_evaluates_and_reports(
     spec.write_text("""\
 name: ppo_sweep
 seed: 3
-objects: [navel_orange]
+objects: [navel_orange, plum_tomato]
 policies:
   ppo:
     type: ppo-grasp-v1
     params: {hidden: [8]}
     train:
       objects: [navel_orange]
-      params: {total_timesteps: 128, n_envs: 2, checkpoint_every: 64, n_steps: 32, batch_size: 64, n_epochs: 1}
+      params: {total_timesteps: 128, n_envs: 2, checkpoint_every: 64, n_steps: 32, batch_size: 64, n_epochs: 1,
+               eval_every: 64, eval_episodes: 1}
     sweep: {train.params.learning_rate: [0.001, 0.0003], train.seed: [0, 1]}
 blocks:
   - name: eval
     policies: [ppo]
     trials: 1
 sim: {duration_s: 0.4}
+analysis:
+  comparisons:  # each learning rate across its two seeds
+    - {a: "ppo[learning_rate=0.001]", b: "ppo[learning_rate=0.0003]"}
 """)
     with pytest.raises(SystemExit) as code:
         main(["run", str(spec), "-q"])
@@ -218,21 +222,30 @@ sim: {duration_s: 0.4}
         jobs = store.jobs("ppo_sweep")
         assert len(jobs) == 4 and {j["state"] for j in jobs} == {"done"}
         rows = store.trial_rows("ppo_sweep")
-        assert sorted(r["policy"] for r in rows) == [
+        assert sorted(r["policy"] for r in rows) == sorted(2 * [  # two test objects
             "ppo[learning_rate=0.0003,seed=0]", "ppo[learning_rate=0.0003,seed=1]",
             "ppo[learning_rate=0.001,seed=0]", "ppo[learning_rate=0.001,seed=1]",
-        ]  # fmt: skip
+        ])  # fmt: skip
         assert {r["state"] for r in rows} == {"done"}
         for row in rows:  # real MuJoCo trials, logged, the trained networks acting
             summary = read_summary(store.trial(row["key"])["mcap_path"])
             assert summary["metadata"]["policy_type"] == "ppo-grasp-v1"
         for job in jobs:
-            assert [p["step"] for p in curve(store, job["key"])] == [64, 128]
+            points = curve(store, job["key"])
+            assert [p["step"] for p in points] == [64, 128]
+            # the best evaluation's model, kept through the sink beside the last checkpoint
+            best = artifacts(graspcamp_home).best_model(job["key"])
+            assert best is not None and best[1] == max(p["eval_return"] for p in points)
+            assert artifacts(graspcamp_home).checkpoint_steps(job["key"]) == [64, 128]
     out = graspcamp_home / "ppo_sweep"
     report = json.loads((out / "report.json").read_text())
     assert [t["policy"] for t in report["training"]] == ["ppo[learning_rate=0.001]", "ppo[learning_rate=0.0003]"]
     for row in report["training"]:
         assert row["seeds"] == [0, 1] and row["timesteps"] == 128 and len(row["iqm_ci"]) == 2
+    [comparison] = report["comparisons"]
+    assert (comparison["a"], comparison["b"]) == ("ppo[learning_rate=0.001]", "ppo[learning_rate=0.0003]")
+    assert comparison["a_policies"] == ["ppo[learning_rate=0.001,seed=0]", "ppo[learning_rate=0.001,seed=1]"]
+    assert comparison["n_pairs"] == 2  # per test object, the rates of both seeds' trials pooled
     assert (out / "learning_curves.png").stat().st_size > 1000 and "## Training" in (out / "report.md").read_text()
     events = sorted((out / "tensorboard").glob("ppo*/events.out.tfevents.*"))
     assert len(events) == 4

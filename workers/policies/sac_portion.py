@@ -20,9 +20,10 @@ Training params (the campaign's ``train.params``):
     checkpoint_every (grasps), and SAC's own keys (learning_rate, batch_size,
         buffer_size, gamma, tau, learning_starts, ent_coef...).
 
-A trial is one grasp from a fresh tray built from the trial's seed (the scene of a
-seed is the same for every policy, so two policies pair by seed); the outcome's
-extras carry the grasped weight and its error.
+A trial is ``sim.grasps_per_trial`` grasps in a row (default 1; the paper's
+evaluation: 100) from a tray built from the trial's seed (the tray of a seed is the
+same for every policy, so two policies pair by seed and grasp index); the outcome's
+extras carry every grasp's weight (workers.sim.portioning.trial).
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from workers.errors import WorkerError
-from workers.training.rl import Checkpoint, RLJob, TrainingSession
+from workers.training.rl import BestModel, Checkpoint, RLJob, TrainingSession
 
 PARAM_KEYS = frozenset({"augmentation", "target_weight_g", "sigma_g", "tolerance_g", "reward_scale", "scene"})
 SCENE_KEYS = frozenset({"bundles", "tray_load_g", "max_grasps", "replenish_every", "physics"})
@@ -201,6 +202,12 @@ class _EpisodeBudget:
 
     def log(self, step: int, metrics: Mapping[str, float]) -> None:
         self._session.log(step, metrics)
+
+    def keep_best(self, step: int, score: float, blob: bytes) -> None:
+        self._session.keep_best(step, score, blob)
+
+    def best(self) -> BestModel | None:
+        return self._session.best()
 
     def stop_requested(self) -> bool:
         # env.episodes counts resets: the one in progress is not finished yet.

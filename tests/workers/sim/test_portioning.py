@@ -115,3 +115,23 @@ def test_the_legacy_physics_is_still_there_and_unknown_ones_are_refused() -> Non
     with pytest.raises(WorkerError, match="physics='fast'") as e:
         PortioningEnv("spaghetti", physics="fast", **SMALL)
     assert "legacy" in e.value.hint
+
+
+def test_the_portioning_env_renders_for_sb3s_vec_env_helpers(monkeypatch: pytest.MonkeyPatch) -> None:
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from workers.sim.portioning import ENV_ID
+
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    venv = make_vec_env(ENV_ID, n_envs=1)  # asks for render_mode="rgb_array"
+    venv.reset()
+    try:
+        frame = venv.render()
+    except WorkerError as e:
+        assert "no OpenGL backend" in str(e)
+        pytest.skip(f"no OpenGL backend here: {e}")
+    finally:
+        venv.close()
+    assert frame is not None and frame.shape[2] == 3 and frame.dtype == np.uint8
+    assert venv.get_attr("metadata")[0]["render_modes"] == ["rgb_array", "depth_array"]
