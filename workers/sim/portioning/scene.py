@@ -72,10 +72,11 @@ class Physics:
     """Solver budget and the durations of a grasp's phases (what a grasp costs).
 
     ``LEGACY`` is the first build (0.93 CPU s a grasp); ``CHEAP``, the default,
-    spends fewer CG iterations (the solver never met its 1e-6 tolerance in 30
-    anyway) and shortens the transits after the weight is read (carry, release,
-    settle) and the scale's averaging windows. BENCHMARKS.md (seed 003) has the
-    measured check that the grasped-weight statistics do not change.
+    spends fewer CG iterations where nothing is held or weighed (settling a pile,
+    descending, carrying, releasing: the solver never met its 1e-6 tolerance in 30
+    anyway), shortens the transits after the weight is read (carry, release, settle)
+    and the scale's averaging windows. BENCHMARKS.md (seed 003) has the measured
+    check of the grasped-weight statistics, legacy vs cheap.
     """
 
     timestep_s: float = TIMESTEP_S
@@ -84,6 +85,10 @@ class Physics:
     weigh_iterations: int = 30
     """CG iterations while the scale is read: contact forces of an unconverged solve
     misweigh the pile (10 iterations read a settled 100 g pile as ~107 g)."""
+    grasp_iterations: int = 30
+    """CG iterations while the fingers close, lift and hold: what stays between them
+    depends on friction forces the solver must resolve (with 20 here too, the share
+    of near-empty grasps doubled: BENCHMARKS.md, seed 003)."""
     weigh_before_s: float = 0.04
     hold_s: float = 0.06
     weigh_after_s: float = 0.06
@@ -96,7 +101,7 @@ class Physics:
 
 
 CHEAP = Physics()
-LEGACY = Physics(iterations=30, ls_iterations=8, weigh_iterations=30, weigh_before_s=0.06, hold_s=0.08, weigh_after_s=0.08,
+LEGACY = Physics(iterations=30, ls_iterations=8, weigh_iterations=30, grasp_iterations=30, weigh_before_s=0.06, hold_s=0.08, weigh_after_s=0.08,
                  carry_speed=0.6, open_s=0.15, slow_rise_m=0.04, slow_rise_speed=0.2, settle_s=0.2,
                  settle_read_s=0.04)
 
@@ -397,9 +402,13 @@ class PortioningScene:
         d.qpos[self._slides] = half
         d.qvel[:] = np.where(np.isin(np.arange(self.model.nv), self._slide_dofs()), 0.0, d.qvel)
         self._move_to((x, y, tip_z), speed=0.4)
-        self._close(CLOSE_S)
-        self._move_to((x, y, tip_z + LIFT_M), speed=LIFT_SPEED)
-        self._run(ph.hold_s)  # let the portion stop swinging before it is weighed
+        self.model.opt.iterations = ph.grasp_iterations
+        try:
+            self._close(CLOSE_S)
+            self._move_to((x, y, tip_z + LIFT_M), speed=LIFT_SPEED)
+            self._run(ph.hold_s)  # let the portion stop swinging before it is weighed
+        finally:
+            self.model.opt.iterations = ph.iterations
         after = self._read_scale(ph.weigh_after_s)
         grasped = float(np.clip(abs(before - after), 0.0, MAX_WEIGHT_G))
         return GraspResult(before, after, grasped, x, y, float(tip_z), width, self.sim_time_s - t0)
