@@ -286,9 +286,13 @@ def test_sketch_campaigns_expand_with_their_papers_counts() -> None:
     assert counts["seed004_touch_primitives"]["handover"] == 22 * 29 * 3 == 1914
     assert counts["seed001_rlmp"] == {"rl": (3 + 3 + 1 + 2) * 4 * 20, "fig8": 12 * 4 * 5}
     assert counts["seed002_drl_hand"]["generalization"] == 2 * 7 * 125
-    # Table 3: three policies (two SAC models and the random floor) x 2 trial sets x 100;
-    # Table 4: the augmented model and the floor on udon, champon, soba, 50 grasps each.
-    assert counts["seed003_spaghetti"] == {"evaluation": 3 * 2 * 100, "generalization": 2 * 3 * 50}
+    # Table 3: three policies (two SAC models and the random floor) x 2 trial sets, each
+    # trial 100 grasps in a row; Table 4: the augmented model and the floor on udon,
+    # champon, soba, one trial of 50 grasps each.
+    assert counts["seed003_spaghetti"] == {"evaluation": 3 * 2, "generalization": 2 * 3}
+    seed003 = expand(load(CAMPAIGNS / "seed003_spaghetti.yaml")).trials
+    grasps = {(t.block, t.sim["grasps_per_trial"]) for t in seed003}
+    assert grasps == {("evaluation", 100), ("generalization", 50)}
 
 
 def test_quickstart_is_small_with_a_two_by_two_transfer() -> None:
