@@ -88,8 +88,8 @@ def physics_check(physics: str, first: int, fresh: int, run: int, seed: int = 0)
     """Grasps under one ``physics`` (``legacy`` or ``cheap``): the same actions on the same seeds.
 
     ``fresh`` grasps from fresh piles of seeds ``1000 + first ...`` (the grasped
-    weight of a scene), then ``run`` grasps in a row from the pile of seed 999 (what
-    the shortened drop does to the next grasps). Each record: kind, index, weight,
+    weight of a scene), then ``run`` grasps in a row from the pile of seed
+    ``2000 + first`` (what the shortened drop does to the next grasps). Each record: kind, index, weight,
     CPU seconds of the grasp (with its drop) and of the pile.
     """
     import numpy as np
@@ -106,11 +106,11 @@ def physics_check(physics: str, first: int, fresh: int, run: int, seed: int = 0)
         w = env.step(actions[i])[4]["grasped_g"]
         out.append({"kind": "fresh", "i": i, "w": w, "pile_cpu": c1 - c0, "grasp_cpu": time.process_time() - c1})
     if run:
-        env.reset(seed=999, options={"new_pile": True})
+        env.reset(seed=2000 + first, options={"new_pile": True})
         for k in range(run):
             c0 = time.process_time()
             w = env.step(actions[100 + k])[4]["grasped_g"]
-            out.append({"kind": "run", "i": k, "w": w, "grasp_cpu": time.process_time() - c0})
+            out.append({"kind": "run", "i": (first, k), "w": w, "grasp_cpu": time.process_time() - c0})
     return out
 
 

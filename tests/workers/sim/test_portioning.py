@@ -106,12 +106,24 @@ def test_a_cached_pile_continues_exactly_as_a_resettled_one() -> None:
     assert np.array_equal(fresh.scene.data.qpos, cached.scene.data.qpos)
 
 
-def test_the_legacy_physics_is_still_there_and_unknown_ones_are_refused() -> None:
+def test_cheap_physics_weighs_a_grasp_as_the_legacy_one_and_cuts_only_after_it() -> None:
     from workers.sim.portioning.env import PortioningEnv
     from workers.sim.portioning.scene import LEGACY
 
-    env = PortioningEnv("spaghetti", physics="legacy", **SMALL)
-    assert env.scene.physics == LEGACY and env.scene.model.opt.iterations == LEGACY.iterations
+    legacy = PortioningEnv("spaghetti", physics="legacy", **SMALL)
+    cheap = PortioningEnv("spaghetti", **SMALL)
+    assert legacy.scene.physics == LEGACY and legacy.scene.model.opt.iterations == LEGACY.iterations
+    legacy.reset(seed=5, options={"new_pile": True})
+    cheap.reset(seed=5, options={"new_pile": True})
+    t_legacy, t_cheap = legacy.scene.sim_time_s, cheap.scene.sim_time_s
+    action = np.array([0.1, 0.2, 0.6, 0.4])
+    assert legacy.step(action)[4]["grasped_g"] == cheap.step(action)[4]["grasped_g"]  # bit for bit
+    # ... and the drop after it is shorter.
+    assert cheap.scene.sim_time_s - t_cheap < legacy.scene.sim_time_s - t_legacy - 0.1
+
+def test_an_unknown_physics_is_refused() -> None:
+    from workers.sim.portioning.env import PortioningEnv
+
     with pytest.raises(WorkerError, match="physics='fast'") as e:
         PortioningEnv("spaghetti", physics="fast", **SMALL)
     assert "legacy" in e.value.hint

@@ -71,27 +71,23 @@ STATE = mujoco.mjtState.mjSTATE_INTEGRATION
 class Physics:
     """Solver budget and the durations of a grasp's phases (what a grasp costs).
 
-    ``LEGACY`` is the first build (0.93 CPU s a grasp); ``CHEAP``, the default,
-    spends fewer CG iterations where nothing is held or weighed (settling a pile,
-    descending, carrying, releasing: the solver never met its 1e-6 tolerance in 30
-    anyway), shortens the transits after the weight is read (carry, release, settle)
-    and the scale's averaging windows. BENCHMARKS.md (seed 003) has the measured
-    check of the grasped-weight statistics, legacy vs cheap.
+    ``LEGACY`` is the first build (0.93 CPU s a grasp). ``CHEAP``, the default, is
+    the same up to the moment the grasped weight is read, so a grasp from a given
+    pile weighs exactly what it weighs under ``LEGACY`` (a test checks it); after
+    that it spends fewer CG iterations (``transit_iterations``) and less time on
+    the carry, release and settle, which change only the pile the next grasp meets.
+    Cheaper settings before the weighing changed the grasped-weight distribution
+    (BENCHMARKS.md, seed 003: KS p = 0.01 over 100 grasps).
     """
 
     timestep_s: float = TIMESTEP_S
-    iterations: int = 20
-    ls_iterations: int = 6
-    weigh_iterations: int = 30
-    """CG iterations while the scale is read: contact forces of an unconverged solve
-    misweigh the pile (10 iterations read a settled 100 g pile as ~107 g)."""
-    grasp_iterations: int = 30
-    """CG iterations while the fingers close, lift and hold: what stays between them
-    depends on friction forces the solver must resolve (with 20 here too, the share
-    of near-empty grasps doubled: BENCHMARKS.md, seed 003)."""
-    weigh_before_s: float = 0.04
-    hold_s: float = 0.06
-    weigh_after_s: float = 0.06
+    iterations: int = 30
+    ls_iterations: int = 8
+    transit_iterations: int = 20
+    """CG iterations from the release of the weighed portion to the next grasp."""
+    weigh_before_s: float = 0.06
+    hold_s: float = 0.08
+    weigh_after_s: float = 0.08
     carry_speed: float = 1.0
     open_s: float = 0.1
     slow_rise_m: float = 0.03
@@ -101,9 +97,8 @@ class Physics:
 
 
 CHEAP = Physics()
-LEGACY = Physics(iterations=30, ls_iterations=8, weigh_iterations=30, grasp_iterations=30, weigh_before_s=0.06, hold_s=0.08, weigh_after_s=0.08,
-                 carry_speed=0.6, open_s=0.15, slow_rise_m=0.04, slow_rise_speed=0.2, settle_s=0.2,
-                 settle_read_s=0.04)
+LEGACY = Physics(transit_iterations=30, carry_speed=0.6, open_s=0.15, slow_rise_m=0.04, slow_rise_speed=0.2,
+                 settle_s=0.2, settle_read_s=0.04)
 
 
 @dataclass(frozen=True, slots=True)
@@ -343,14 +338,9 @@ class PortioningScene:
         """Step for ``seconds`` and return the scale's mean reading over them (a settled scale)."""
         n = max(round(seconds / self.physics.timestep_s), 1)
         total = 0.0
-        opt = self.model.opt
-        opt.iterations = self.physics.weigh_iterations
-        try:
-            for _ in range(n):
-                self._step()
-                total += self.scale_g()
-        finally:
-            opt.iterations = self.physics.iterations
+        for _ in range(n):
+            self._step()
+            total += self.scale_g()
         self.last_weight_g = total / n
         return self.last_weight_g
 
@@ -402,13 +392,9 @@ class PortioningScene:
         d.qpos[self._slides] = half
         d.qvel[:] = np.where(np.isin(np.arange(self.model.nv), self._slide_dofs()), 0.0, d.qvel)
         self._move_to((x, y, tip_z), speed=0.4)
-        self.model.opt.iterations = ph.grasp_iterations
-        try:
-            self._close(CLOSE_S)
-            self._move_to((x, y, tip_z + LIFT_M), speed=LIFT_SPEED)
-            self._run(ph.hold_s)  # let the portion stop swinging before it is weighed
-        finally:
-            self.model.opt.iterations = ph.iterations
+        self._close(CLOSE_S)
+        self._move_to((x, y, tip_z + LIFT_M), speed=LIFT_SPEED)
+        self._run(ph.hold_s)  # let the portion stop swinging before it is weighed
         after = self._read_scale(ph.weigh_after_s)
         grasped = float(np.clip(abs(before - after), 0.0, MAX_WEIGHT_G))
         return GraspResult(before, after, grasped, x, y, float(tip_z), width, self.sim_time_s - t0)
@@ -424,12 +410,18 @@ class PortioningScene:
         del self._drops[:-DROP_HISTORY]
         ph = self.physics
         z = float(self.data.mocap_pos[0][2])
-        self._move_to((p[0], p[1], z), speed=ph.carry_speed)
-        self._open(ph.open_s)
-        # Rise slowly first: strands draped over the hooks slide off instead of flying.
-        self._move_to((p[0], p[1], z + ph.slow_rise_m), speed=ph.slow_rise_speed)
-        self._move_to((p[0], p[1], 0.3), speed=2.0)
-        self._run(ph.settle_s)
+        self.model.opt.iterations = ph.transit_iterations
+        try:
+            self._move_to((p[0], p[1], z), speed=ph.carry_speed)
+            self._open(ph.open_s)
+            # Rise slowly first: strands draped over the hooks slide off instead of flying.
+            self._move_to((p[0], p[1], z + ph.slow_rise_m), speed=ph.slow_rise_speed)
+            self._move_to((p[0], p[1], 0.3), speed=2.0)
+            self._run(ph.settle_s)
+        finally:
+            # The tray's reading after the drop (w_tray) wants converged contact forces:
+            # at 10 iterations a settled 100 g pile read 107 g.
+            self.model.opt.iterations = ph.iterations
         self._read_scale(ph.settle_read_s)
         return p
 
