@@ -37,6 +37,9 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 FINGERS = ("thumb", "index", "middle", "ring", "pinky")
 PHALANGES = ("proximal", "middle", "distal")
@@ -284,23 +287,86 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
 
 def _taxels(body: ET.Element, sensor: ET.Element, finger: str, length: float, radius: float,
             pad_angle: float, grid: tuple[int, int]) -> None:
-    """A rows x cols grid of small box sites on the distal pad (the flexor side)."""
+    """A ``rows x cols`` grid of touch taxels shaped to the distal pad, fingertip included.
+
+    Rows run along the finger, from ``PAD_START`` of the phalanx to ``PAD_CAP_RAD`` around
+    its hemispherical end (where a curled finger meets an object: a grid on the cylinder
+    alone read 0 N in a wrapped grasp whose every contact was on the caps); columns run
+    across the pad, ``PAD_ARC`` around the flexor side. Each taxel is a thin box tangent to
+    the capsule (its z axis the outward normal): MuJoCo's touch sensor adds a contact whose
+    point lies inside the box, or whose outward normal ray crosses it. Neighbours leave a
+    small gap, so no contact is counted twice.
+    """
     rows, cols = int(grid[0]), int(grid[1])
     if rows < 1 or cols < 1:
         raise ValueError(f"fingertip_taxels: need rows, cols >= 1, got {grid}")
-    pad_len, arc = 0.8 * length, 0.6 * math.pi  # the pad spans +-54 degrees around -z
+    for i, j, pos, (ax, ay, _normal), (hs, ht) in pad_taxels(length, radius, pad_angle, rows, cols):
+        name = f"taxel_{finger}_{i}_{j}"
+        _sub(body, "site", name=name, type="box", pos=_fmt(*pos), xyaxes=_fmt(*ax, *ay),
+             size=_fmt(hs, ht, TAXEL_HALF_DEPTH), rgba="1 0.5 0 0.3")
+        _sub(sensor, "touch", name=name, site=name)
+
+
+PAD_START = 0.15  # the pad starts this far along the distal phalanx (fraction of its length)
+PAD_CAP_RAD = math.radians(65)  # ... and wraps this far around the fingertip's end
+PAD_ARC = 0.6 * math.pi  # across: +-54 degrees around the flexor side
+TAXEL_HALF_DEPTH = 0.002  # m: contact points lie within ~1 mm of the surface
+TAXEL_FILL = 0.94  # a taxel covers this fraction of its pitch in each direction
+
+
+def pad_taxels(
+    length: float, radius: float, pad_angle: float, rows: int, cols: int
+) -> list[tuple[int, int, tuple[float, float, float], tuple[tuple[float, ...], ...], tuple[float, float]]]:
+    """Where each taxel of a distal pad lies, in the phalanx frame (x along it, from its joint).
+
+    Returns ``(row, col, centre, (x axis, y axis, outward normal), (half along, half across))``
+    per taxel, row 0 nearest the joint, column 0 at ``pad_angle - PAD_ARC / 2``. The pad's
+    centreline is measured by arc length: ``(1 - PAD_START) length`` on the cylinder, then
+    ``radius * PAD_CAP_RAD`` on the cap, cut into equal rows.
+    """
+    x0 = PAD_START * length
+    cyl, cap = length - x0, radius * PAD_CAP_RAD
+    pitch_s = (cyl + cap) / rows
+    dpsi = PAD_ARC / cols
+    out = []
     for i in range(rows):
-        x = length * 0.1 + pad_len * (i + 0.5) / rows
+        s = (i + 0.5) * pitch_s
+        phi = max(0.0, (s - cyl) / radius)  # polar angle on the cap, 0 on the cylinder
         for j in range(cols):
-            ang = pad_angle + arc * ((j + 0.5) / cols - 0.5)
-            y, z = radius * math.cos(ang), radius * math.sin(ang)
-            name = f"taxel_{finger}_{i}_{j}"
-            _sub(body, "site", name=name, type="box", pos=_fmt(x, y, z),
-                 size=_fmt(pad_len / rows / 2, radius * arc / cols / 2, 0.0025),
-                 euler=_fmt(ang + math.pi / 2, 0, 0), rgba="1 0.5 0 0.3")
-            _sub(sensor, "touch", name=name, site=name)
+            psi = pad_angle + dpsi * (j + 0.5) - PAD_ARC / 2
+            ny, nz = math.cos(psi), math.sin(psi)
+            normal = (math.sin(phi), math.cos(phi) * ny, math.cos(phi) * nz)
+            along = (math.cos(phi), -math.sin(phi) * ny, -math.sin(phi) * nz)
+            across = (0.0, -nz, ny)  # normal x along, the direction of increasing psi
+            base_x = min(x0 + s, length)
+            centre = (base_x + radius * normal[0], radius * normal[1], radius * normal[2])
+            half = (0.5 * TAXEL_FILL * pitch_s, 0.5 * TAXEL_FILL * radius * dpsi * math.cos(phi))
+            out.append((i, j, centre, (along, across, normal), half))
+    return out
 
 
 def taxel_names(grid: tuple[int, int]) -> tuple[str, ...]:
     """The touch sensor names ``fingertip_taxels=grid`` adds, in sensor order per finger."""
     return tuple(f"taxel_{f}_{i}_{j}" for f in FINGERS for i in range(grid[0]) for j in range(grid[1]))
+
+
+def pressure_matrix(model: Any, data: Any, grid: tuple[int, int] = (5, 5)) -> np.ndarray:
+    """The fingertip pressure matrix: each finger's ``rows x cols`` pad, stacked in ``FINGERS`` order.
+
+    For the 5x5 pads this is the paper's 25 x 5 matrix (seed 001, Sec. 3.3): rows 0-4 the
+    thumb (row 0 nearest the joint, row 4 on the tip), 5-9 the index, ... 20-24 the
+    pinky; column 0 is ``pad_angle - PAD_ARC / 2``. Values are taxel normal forces (N);
+    ``matrix[5 * f : 5 * f + 5].reshape(-1)`` is finger f's row-flattened pad.
+    """
+    return data.sensordata[taxel_addresses(model, grid)].reshape(len(FINGERS) * grid[0], grid[1])
+
+
+def taxel_addresses(model: Any, grid: tuple[int, int] = (5, 5)) -> np.ndarray:
+    """sensordata indices of the taxels in :func:`pressure_matrix` order (not contiguous:
+    each finger's taxels follow its phalanx zones in the sensor list)."""
+    import mujoco
+
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n) for n in taxel_names(grid)]
+    if min(ids) < 0:
+        raise ValueError(f"the model has no {grid[0]}x{grid[1]} fingertip taxels")
+    return np.asarray(model.sensor_adr[ids], dtype=np.intp)
