@@ -70,6 +70,12 @@ blocks:
     objects: [rubber_doll, elastic_ball, plastic_cup, paper_cup]
     trials: 5
 
+# The five-fingered hand's side grasp comes from further than the produce hand's top
+# grasp, and its arm lags: a longer approach (and a 7 s trial) lets it arrive before closing.
+sim:
+  duration_s: 7.0
+  plan: {timing: {approach: 1.8}}
+
 randomization:
   mass_variation: 0.1
   size_variation: 0.05

@@ -21,7 +21,7 @@ policies:
   qlearning:
     type: rlmp-qlearning-v1
     params: {epsilon: 0.4, alpha: 0.2}
-    train: &small {objects: &four [rubber_doll, elastic_ball, plastic_cup, paper_cup], params: {operators: 8, demos_per_operator: 1, total_timesteps: 15, checkpoint_every: 5}}
+    train: &small {objects: &four [rubber_doll, elastic_ball, plastic_cup, paper_cup], params: {operators: 8, demos_per_operator: 2, total_timesteps: 15, checkpoint_every: 5}}
     sweep: {params.gamma: [0.1, 0.3, 0.5]}
   sarsa:
     type: rlmp-sarsa-v1
@@ -31,8 +31,8 @@ policies:
   qlearning_g05_dcnn:
     type: rlmp-qlearning-v1
     params: {gamma: 0.5, epsilon: 0.4, alpha: 0.2}
-    train: {objects: *four, params: {operators: 8, demos_per_operator: 1, total_timesteps: 15, checkpoint_every: 5, dcnn_grasps: 8}}
-  fixed_torque: {type: rlmp-fixed-torque-v1, train: &demos {objects: *four, params: {operators: 8, demos_per_operator: 1, total_timesteps: 1}}}
+    train: {objects: *four, params: {operators: 8, demos_per_operator: 2, total_timesteps: 15, checkpoint_every: 5, dcnn_grasps: 8}}
+  fixed_torque: {type: rlmp-fixed-torque-v1, train: &demos {objects: *four, params: {operators: 8, demos_per_operator: 2, total_timesteps: 1}}}
   # The ablation of the learning: each object's own demonstrated mean torque, held fixed.
   fixed_torque_per_object: {type: rlmp-fixed-torque-v1, params: {per_object: true}, train: *demos}
 
@@ -41,6 +41,12 @@ blocks:
     policies: [qlearning, sarsa, qlearning_g05_dcnn, fixed_torque, fixed_torque_per_object]
     objects: [rubber_doll, elastic_ball, plastic_cup, paper_cup]
     trials: 6
+
+# The five-fingered hand's side grasp comes from further than the produce hand's top
+# grasp, and its arm lags: a longer approach (and a 7 s trial) lets it arrive before closing.
+sim:
+  duration_s: 7.0
+  plan: {timing: {approach: 1.8}}
 
 randomization:
   mass_variation: 0.1

@@ -89,9 +89,11 @@ POLICIES.register(
 
 # Seed 001 (RLMP): tabular Q-learning / SARSA over tactile grasp states, seeded by
 # data-glove demonstrations, and the fixed-torque baseline (workers/policies/rlmp.py).
-POLICIES.register("rlmp-qlearning-v1", "workers.policies.rlmp:rlmp_qlearning", training="rl")
-POLICIES.register("rlmp-sarsa-v1", "workers.policies.rlmp:rlmp_sarsa", training="rl")
-POLICIES.register("rlmp-fixed-torque-v1", "workers.policies.rlmp:rlmp_fixed_torque", training="rl")
+# They grasp with the five-fingered hand's 5x5-pad variant (``hand``: workers.sim.runner.HANDS).
+POLICIES.register("rlmp-qlearning-v1", "workers.policies.rlmp:rlmp_qlearning", training="rl", hand="five_finger_5x5")
+POLICIES.register("rlmp-sarsa-v1", "workers.policies.rlmp:rlmp_sarsa", training="rl", hand="five_finger_5x5")
+POLICIES.register("rlmp-fixed-torque-v1", "workers.policies.rlmp:rlmp_fixed_torque", training="rl",
+                  hand="five_finger_5x5")
 
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:

@@ -65,8 +65,9 @@ HYPER_DEFAULTS: Mapping[str, Any] = {
     "operators": 8, "demos_per_operator": 10, "total_timesteps": 60, "checkpoint_every": 10,
     "decision_every": 5, "torque_step_nm": 0.15,
     # Stage 3 (optional): the tactile DCNN, on snapshots of this many greedy grasps per object.
-    "dcnn_grasps": 0, "dcnn_taxel_cols": 1, "dcnn_loss": "mse", "dcnn_max_epochs": 300,
+    "dcnn_grasps": 0, "dcnn_taxel_cols": 5, "dcnn_loss": "mse", "dcnn_max_epochs": 300,
 }
+HAND = "five_finger_5x5"  # the hand the policies are registered with (workers/policies/__init__.py)
 SLIP_STABLE_MM = 5.0  # the hold counts as stable while the object moved less than this in the hand
 
 
@@ -95,7 +96,7 @@ class _Episodes:
     """The training envs (one per object, built once) and the episode loop."""
 
     def __init__(self, job: Any) -> None:
-        from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS
+        from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS, make_hand
 
         # The env's own settings; the trial runner's (early_stop) are not the env's.
         merged = {**SIM_DEFAULTS, **dict(job.sim)}
@@ -103,13 +104,15 @@ class _Episodes:
         self.randomization = dict(job.randomization)
         self.overrides = dict(getattr(job, "object_overrides", {}) or {})
         self._envs: dict[str, Any] = {}
+        self.hand = make_hand(HAND)
 
     def env(self, object_id: str) -> Any:
         from workers.sim.env import ProduceGraspEnv
 
         if object_id not in self._envs:
             self._envs[object_id] = ProduceGraspEnv(
-                object_id, dict(self.overrides.get(object_id) or {}) or None, self.randomization, **self.settings
+                object_id, dict(self.overrides.get(object_id) or {}) or None, self.randomization,
+                hand=self.hand, **self.settings,
             )
         return self._envs[object_id]
 
@@ -328,10 +331,15 @@ def _initialise(sets: Mapping[str, Any], cfg: TabularConfig, episodes: _Episodes
     tables: dict[str, Any] = {}
     grips: list[float] = []
     for obj, demos in sets.items():
-        ok = demos.hold_mask()
+        ok, source = demos.hold_mask(), "successful demonstrations"
+        if not ok.any():
+            # No operator got this object all the way: the band comes from the moments their
+            # grip held it still without damaging it (recorded as such in the artifact).
+            ok, source = _stable_undamaged(demos), "stable holds of failed demonstrations"
         if not ok.any():
             raise WorkerError(
-                f"no successful glove demonstration of {obj!r} ({len(demos.demos['success'])} tried)",
+                f"no successful glove demonstration of {obj!r} ({len(demos.demos['success'])} tried), "
+                "and no stable undamaged hold in any of them",
                 hint="raise train.params.demos_per_operator, or check the object's catalog entry",
             )
         band = TactileBand.from_forces(demos.decisions["total_n"][ok])
@@ -340,12 +348,20 @@ def _initialise(sets: Mapping[str, Any], cfg: TabularConfig, episodes: _Episodes
         grips.extend(demos.decisions["grip_nm"][ok].tolist())
         q = (demonstration_table(demos, band, cfg, n_fingers, decision_dt) if cfg.q_init == "demonstrations"
              else initial_table(cfg.q_init))
-        objects[obj] = {"band": [band.low_n, band.high_n], "tau0": tau0,
+        objects[obj] = {"band": [band.low_n, band.high_n], "tau0": tau0, "band_from": source,
                         "demo_success_rate": float(demos.demos["success"].mean()),
                         "demos": len(demos.demos["success"])}
         tables[obj] = q.tolist()
     return {"objects": objects, "tables": tables, "initial_tables": dict(tables),
             "baseline_grip_nm": float(np.mean(grips))}
+
+
+def _stable_undamaged(demos: Any, min_quality: float = 3.0) -> np.ndarray:
+    """Decisions where the object sat still in the hand (slip under ``SLIP_STABLE_MM``, some
+    force on the pads) in demonstrations that did not damage it (Table II quality)."""
+    d = demos.decisions
+    intact = demos.demos["quality"][d["demo"]] >= min_quality
+    return np.asarray(intact & (d["slip_mm"] < SLIP_STABLE_MM) & (d["total_n"] > 0.05), dtype=bool)
 
 
 class _FixedByObject(FixedGrip):

@@ -77,7 +77,8 @@ class FingerMotors:
         self.indices = np.array([i for i, n in enumerate(names) if "preshape" not in n and "rotat" not in n])
         if self.indices.size == 0:
             raise WorkerError(f"hand {env.hand.name!r} has no finger motors", hint="motors: " + ", ".join(names))
-        self.names = [names[i].removesuffix("_motor") for i in self.indices]
+        # "f1_motor" (ReFlex), "ff/index_motor" (the five-fingered hand's namespaced names) -> the finger.
+        self.names = [names[i].rsplit("/", 1)[-1].removesuffix("_motor") for i in self.indices]
         self.kp = np.asarray(model.actuator_gainprm[self.indices, 0], dtype=float)
         fr = np.asarray(model.actuator_forcerange[self.indices], dtype=float)
         limited = np.asarray(model.actuator_forcelimited[self.indices]) != 0

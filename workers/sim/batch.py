@@ -30,7 +30,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from workers.errors import WorkerError
-from workers.sim.runner import RUNNER_SETTINGS, policy_scene, sim_settings, trial_randomization
+from workers.sim.runner import RUNNER_SETTINGS, policy_hand, policy_scene, sim_settings, trial_randomization
 
 if TYPE_CHECKING:
     from workers.sim.env import ProduceGraspEnv
@@ -43,7 +43,8 @@ _POOL: dict[str, list[ProduceGraspEnv]] = {}
 def _env_key(spec: TrialSpec, settings: dict[str, Any]) -> str:
     env_settings = {k: v for k, v in settings.items() if k not in RUNNER_SETTINGS}
     return json.dumps(
-        {"object": spec.object, "overrides": dict(spec.object_overrides), "settings": env_settings},
+        {"object": spec.object, "overrides": dict(spec.object_overrides), "settings": env_settings,
+         "hand": getattr(policy_hand(spec), "name", None)},
         sort_keys=True, default=str,
     )
 
@@ -60,7 +61,8 @@ def _pooled_envs(keys: Sequence[tuple[str, TrialSpec, dict[str, Any]]]) -> list[
         used[key] = i + 1
         if i >= len(pool):
             env_settings = {k: v for k, v in settings.items() if k not in RUNNER_SETTINGS}
-            pool.append(ProduceGraspEnv(spec.object, dict(spec.object_overrides) or None, **env_settings))
+            pool.append(ProduceGraspEnv(spec.object, dict(spec.object_overrides) or None, hand=policy_hand(spec),
+                                        **env_settings))
         out.append(pool[i])
     while sum(len(p) for p in _POOL.values()) > POOL_LIMIT and len(_POOL) > 1:
         oldest = next(iter(_POOL))

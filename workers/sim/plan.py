@@ -267,13 +267,27 @@ def make_plan(
         palm_floor_z,
     )
     wrist_z = palm_z + hand.palm_offset_m
-    grasp = np.array([pos[0], pos[1], wrist_z])
+    off = np.zeros(3)
+    # A hand that grasps from the side (seed 001's five-fingered hand) places its wrist
+    # relative to the object itself, in its own frame (x, y turned by the yaw; z up).
+    side_grasp = getattr(hand, "grasp_wrist_offset_m", None)
+    if side_grasp is not None:
+        ox, oy, oz = side_grasp((hx, hy, hz))
+        off[:2] = (math.cos(yaw) * ox - math.sin(yaw) * oy, math.sin(yaw) * ox + math.cos(yaw) * oy)
+        wrist_z = pos[2] + oz
+    grasp = np.array([pos[0], pos[1], wrist_z]) + off
     lift = grasp + np.array([0.0, 0.0, opt.lift_height_m])
     place_xy = pos[:2] + np.asarray(opt.place_offset_m, dtype=float)
-    transport = np.array([place_xy[0], place_xy[1], lift[2]])
-    place = np.array([place_xy[0], place_xy[1], wrist_z + 0.003])  # set down without pushing
+    transport = np.array([place_xy[0], place_xy[1], lift[2]]) + off
+    place = np.array([place_xy[0], place_xy[1], wrist_z + 0.003]) + off  # set down without pushing
     retreat = place + np.array([0.0, 0.0, opt.retreat_m])
     pregrasp = grasp + np.array([0.0, 0.0, opt.approach_height_m])
+    if side_grasp is not None:
+        # From above the object's top and a standoff out, down and in on a slant: the arm
+        # lags its target, and a palm coming straight down right beside the object knocks it.
+        sx, sy, _ = getattr(hand, "approach_standoff_m", (0.0, 0.0, 0.0))
+        pregrasp[:2] += (math.cos(yaw) * sx - math.sin(yaw) * sy, math.sin(yaw) * sx + math.cos(yaw) * sy)
+        pregrasp[2] = max(pregrasp[2], top + hand.palm_offset_m + hand.reach_m + 0.02)
     start = np.asarray(start_pose, dtype=float)
 
     def pose(p: np.ndarray) -> np.ndarray:
@@ -296,9 +310,15 @@ def make_plan(
     ranges = hand.motor_ranges
     n_fingers = hand.n_motors - 1
     open_target = np.array([lo for lo, _ in ranges], dtype=float)
-    preshape = opt.preshape if opt.preshape is not None else _default_preshape(hx, hy, ranges[-1][1])
+    hand_preshape = getattr(hand, "default_preshape", None)
+    preshape = (opt.preshape if opt.preshape is not None else hand_preshape if hand_preshape is not None
+                else _default_preshape(hx, hy, ranges[-1][1]))
     open_target[-1] = preshape
     closure = open_target.copy()
+    if getattr(hand, "preshape_with_grasp", False):
+        # A thumb that opposes across the grasp (seed 001's five-fingered hand) would be in
+        # the way of the approach: it swings in while the fingers close, and back on release.
+        open_target[-1] = ranges[-1][0]
     closure[:n_fingers] = [lo + opt.closure * (hi - lo) for lo, hi in ranges[:n_fingers]]
     carry = opt.lift_height_m + float(np.linalg.norm(place_xy - pos[:2])) + opt.lift_height_m
     plan = PrehensilePlan(

@@ -77,15 +77,17 @@ def env_for(spec: TrialSpec, settings: Mapping[str, Any] | None = None) -> Produ
     settings = dict(settings if settings is not None else sim_settings(spec))
     for name in RUNNER_SETTINGS:
         settings.pop(name, None)
+    hand = policy_hand(spec)
     key = json.dumps(
-        {"object": spec.object, "overrides": dict(spec.object_overrides), "settings": settings},
+        {"object": spec.object, "overrides": dict(spec.object_overrides), "settings": settings,
+         "hand": getattr(hand, "name", None)},
         sort_keys=True, default=str,
     )
     env = _ENVS.get(key)
     if env is not None:
         _ENVS.move_to_end(key)
         return env
-    env = ProduceGraspEnv(spec.object, dict(spec.object_overrides) or None, **settings)
+    env = ProduceGraspEnv(spec.object, dict(spec.object_overrides) or None, hand=hand, **settings)
     _ENVS[key] = env
     while len(_ENVS) > ENV_CACHE_SIZE:
         _ENVS.popitem(last=False)[1].close()
@@ -98,6 +100,26 @@ SCENES = Registry("sim scene", "graspcamp.sim_scenes")
 SCENES.register("five_finger", "workers.sim.five_finger.runner:run_hand_trial")
 SCENES.register("soft_handover", "workers.sim.soft_hand.runner:run_handover_trial")
 SCENES.register("portioning", "workers.sim.portioning.trial:run_portioning_trial")
+
+
+# Hands of the produce scene other than the default ReFlex-like one, by the ``hand`` a
+# policy type registers (``POLICIES.register(..., hand=NAME)``): seed 001's RLMP policies
+# grasp with the five-fingered hand and its 5x5 fingertip pads.
+HANDS = Registry("sim hand", "graspcamp.sim_hands")
+HANDS.register("five_finger_5x5", "workers.sim.five_finger.grip_hand:FiveFingerGripHand")
+
+
+def make_hand(name: str | None) -> Any:
+    """The hand registered as ``name`` (None: the scene's default hand)."""
+    return None if name is None else HANDS.load(name)()
+
+
+def policy_hand(spec: TrialSpec) -> Any:
+    """The produce-scene hand ``spec``'s policy type registered, or None for the default."""
+    from workers.policies import POLICIES
+
+    name = POLICIES.metadata(spec.policy_type).get("hand") if spec.policy_type in POLICIES else None
+    return make_hand(None if name is None else str(name))
 
 
 def policy_scene(spec: TrialSpec) -> str | None:

@@ -36,6 +36,12 @@ N_OPERATORS = 8  # the paper's eight volunteers
 GLOVE_FULL_BEND_RAD = 1.6  # a closed fist: the retargeted angle that means 'fully closed'
 # Typical intended closure (fraction of a fist) per object: a person's prior, not the robot's.
 OPERATOR_CLOSURE = {"rubber_doll": 0.55, "elastic_ball": 0.48, "plastic_cup": 0.42, "paper_cup": 0.47}
+# On the five-fingered hand a fist fraction means more: its fingers (like a person's) must
+# curl half-way round a 6-8 cm object before they touch its far side, a claw's do not. The
+# same person's prior, restated for that hand: firm on the toys, gentler on the cups.
+OPERATOR_CLOSURE_BY_HAND = {
+    "five_finger_5x5": {"rubber_doll": 0.67, "elastic_ball": 0.66, "plastic_cup": 0.6, "paper_cup": 0.61},
+}
 DEFAULT_CLOSURE = 0.55
 SLIP_SEEN_MM = 4.0  # an operator notices the object sliding this far in the hand
 CLOSURE_STEP = 0.04
@@ -97,7 +103,8 @@ class GloveOperatorPolicy:
         self.motors = FingerMotors(self._env)
         self.glove = GloveSession(self.profile, self.seed, rate_hz=1.0 / self._dt)
         self._rng = np.random.default_rng([self.seed, 3, self.profile.index])
-        base = OPERATOR_CLOSURE.get(self.object_id, DEFAULT_CLOSURE)
+        priors = OPERATOR_CLOSURE_BY_HAND.get(getattr(self._env.hand, "name", ""), OPERATOR_CLOSURE)
+        base = priors.get(self.object_id, DEFAULT_CLOSURE)
         self.closure = float(np.clip(base * self.profile.firmness * self._rng.normal(1.0, 0.08), 0.15, 1.0))
         self._glove_index = [
             FINGERS.index(GLOVE_FINGER_FOR.get(n, n)) if GLOVE_FINGER_FOR.get(n, n) in FINGERS else k

@@ -81,6 +81,10 @@ _BASE_Y = {"index": 0.029, "middle": 0.009, "ring": -0.011, "pinky": -0.030}
 _FLEX_RANGE = {"mcp": (0.0, 1.6), "pip": (0.0, 1.75), "dip": (0.0, 1.4)}
 _FLEX_STIFFNESS = {"mcp": 0.12, "pip": 0.2, "dip": 0.3}  # N m / rad
 _FLEXOR_RANGE = (0.0, 4.5)
+# Under grip actuation the springs only share the tendon's pull out (same ratios, softer):
+# seed 001's torques (at most 1.5 N m over five fingers) must squeeze, not hold springs.
+_GRIP_SPRING_SCALE = 0.3
+_ABD_SPRING = 0.3  # N m / rad: the passive spread of index and pinky when nothing actuates it
 # The pad (flexor side) of each finger in its phalanx frame: fingers curl to -z, the thumb to -y.
 PAD_ANGLE = {"thumb": math.pi, "index": -math.pi / 2, "middle": -math.pi / 2, "ring": -math.pi / 2,
              "pinky": -math.pi / 2}  # tendon length target (sum of the three angles, rad)
@@ -121,11 +125,16 @@ class HandOptions:
         fingertip_taxels: ``(rows, cols)`` of touch taxels on each distal pad, or None.
         sensor_hooks: extra sensor builders called for every phalanx and the palm.
         actuator_kp: position gains: (arm N/m, wrist N m/rad, fingers N m/rad).
+        grip_actuation: seed 001's torque-controlled variant: the thumb's three flexion
+            joints on one tendon like the other fingers (``T_thumb_flex``), index and pinky
+            abduction passive springs; the actuators are then the wrist-mounted hand's
+            (:mod:`workers.sim.five_finger.grip_hand`), and :func:`build_hand` refuses it.
     """
 
     fingertip_taxels: tuple[int, int] | None = None
     sensor_hooks: tuple[SensorHook, ...] = field(default_factory=tuple)
     actuator_kp: tuple[float, float, float] = (400.0, 6.0, 1.5)
+    grip_actuation: bool = False
 
 
 def _fmt(*values: float) -> str:
@@ -158,7 +167,9 @@ def build_hand(
         arm_range: (lo, hi) of the x, y and z slides (metres, relative to ``mount_pos``).
     """
     opts = options or HandOptions()
-    tendon, equality, actuator, sensor = (_section(root, t) for t in ("tendon", "equality", "actuator", "sensor"))
+    if opts.grip_actuation:
+        raise ValueError("grip_actuation is the wrist-mounted hand's (workers.sim.five_finger.grip_hand)")
+    actuator = _section(root, "actuator")
 
     mount = _sub(worldbody, "body", name="arm_mount", pos=_fmt(*mount_pos), gravcomp=1)
     _sub(mount, "inertial", pos="0 0 0", mass=0.3, diaginertia="1e-3 1e-3 1e-3")
@@ -176,24 +187,7 @@ def build_hand(
         body = _sub(body, "body", name=f"{name}_link", gravcomp=1)
         _sub(body, "inertial", pos="0 0 0", mass=0.05, diaginertia="5e-5 5e-5 5e-5")
         _sub(body, "joint", name=name, axis=axis, range=_fmt(lo, hi), damping=1.0, armature=0.01)
-    palm = _sub(body, "body", name="palm", gravcomp=1)
-    _sub(palm, "geom", name="palm", type="box", size=_fmt(*PALM_HALF), mass=0.35,
-         rgba="0.85 0.7 0.6 1", **{"class": "hand"})
-    _sub(palm, "geom", name="forearm", type="capsule", fromto=_fmt(-0.05, 0, 0.002, -0.13, 0, 0.01),
-         size=0.022, mass=0.2, rgba="0.85 0.7 0.6 1", **{"class": "hand"})
-    _sub(palm, "site", name=GRASP_SITE, pos=_fmt(0.015, 0.0, -PALM_HALF[2] - 0.02), size=0.005,
-         rgba="1 0 0 0.3")
-    _palm_touch(palm, sensor)
-    for hook in opts.sensor_hooks:
-        hook(HookContext("palm", "palm", palm, sensor, 0.0, PALM_HALF[2], -math.pi / 2))
-
-    for finger in FINGERS:
-        _finger(palm, finger, tendon, sensor, opts)
-
-    # Ring abduction follows the pinky's at half its angle (one actuator spreads both).
-    _sub(tendon, "fixed", name="T_ring_pinky_abd").extend([
-        ET.Element("joint", joint="ring_abd", coef="1"), ET.Element("joint", joint="pinky_abd", coef="-0.5")])
-    _sub(equality, "tendon", name="E_ring_pinky_abd", tendon1="T_ring_pinky_abd", polycoef="0 0 0 0 0")
+    build_palm(body, root, opts)
 
     kp_arm, kp_wrist, kp_finger = opts.actuator_kp
     for name, (lo, hi) in zip(ARM_JOINTS, arm_range, strict=True):
@@ -211,6 +205,37 @@ def build_hand(
         _sub(actuator, "position", name=f"A_{finger}_flex", tendon=f"T_{finger}_flex", kp=kp_finger,
              ctrlrange=_fmt(*_FLEXOR_RANGE), forcerange="-3 3")
     _sub(actuator, "position", name="A_pinky_abd", joint="pinky_abd", kp=kp_finger, ctrlrange="-0.35 0.1")
+
+
+def build_palm(parent: ET.Element, root: ET.Element, options: HandOptions | None = None,
+               pos: Sequence[float] = (0.0, 0.0, 0.0)) -> ET.Element:
+    """Add the palm and the five fingers (joints, flexor tendons, touch sensors) under ``parent``.
+
+    The arm and wrist of seed 002 (:func:`build_hand`) and the wrist mount of seed 001's
+    torque-controlled variant (:mod:`workers.sim.five_finger.grip_hand`) share it; the
+    actuators are each caller's. Returns the palm body (its origin the palm box's centre).
+    """
+    opts = options or HandOptions()
+    tendon, equality, sensor = (_section(root, t) for t in ("tendon", "equality", "sensor"))
+    palm = _sub(parent, "body", name="palm", pos=_fmt(*pos), gravcomp=1)
+    _sub(palm, "geom", name="palm", type="box", size=_fmt(*PALM_HALF), mass=0.35,
+         rgba="0.85 0.7 0.6 1", **{"class": "hand"})
+    _sub(palm, "geom", name="forearm", type="capsule", fromto=_fmt(-0.05, 0, 0.002, -0.13, 0, 0.01),
+         size=0.022, mass=0.2, rgba="0.85 0.7 0.6 1", **{"class": "hand"})
+    _sub(palm, "site", name=GRASP_SITE, pos=_fmt(0.015, 0.0, -PALM_HALF[2] - 0.02), size=0.005,
+         rgba="1 0 0 0.3")
+    _palm_touch(palm, sensor)
+    for hook in opts.sensor_hooks:
+        hook(HookContext("palm", "palm", palm, sensor, 0.0, PALM_HALF[2], -math.pi / 2))
+
+    for finger in FINGERS:
+        _finger(palm, finger, tendon, sensor, opts)
+
+    # Ring abduction follows the pinky's at half its angle (one actuator spreads both).
+    _sub(tendon, "fixed", name="T_ring_pinky_abd").extend([
+        ET.Element("joint", joint="ring_abd", coef="1"), ET.Element("joint", joint="pinky_abd", coef="-0.5")])
+    _sub(equality, "tendon", name="E_ring_pinky_abd", tendon1="T_ring_pinky_abd", polycoef="0 0 0 0 0")
+    return palm
 
 
 def _palm_touch(palm: ET.Element, sensor: ET.Element) -> None:
@@ -242,7 +267,11 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         parent, first_x = base, 0.0
         joint_names: tuple[str, ...] = ("thumb_mcp", "thumb_pip", "thumb_dip")
         ranges: tuple[tuple[float, float], ...] = ((0.0, 1.0), (0.0, 1.2), (0.0, 1.3))
-        stiffness: tuple[float, ...] = (0.0, 0.0, 0.0)  # each thumb joint has its own actuator
+        # Seed 002: each thumb joint has its own actuator. Grip actuation: one flexor tendon,
+        # as the long fingers have, so each finger takes one torque (seed 001's tau_1..tau_5).
+        stiffness: tuple[float, ...] = (
+            tuple(_GRIP_SPRING_SCALE * _FLEX_STIFFNESS[j] for j in ("mcp", "pip", "dip"))
+            if opts.grip_actuation else (0.0, 0.0, 0.0))
         flex_axis, first_euler = "0 0 -1", _fmt(0, 0, 1.2)
     else:
         base = _sub(palm, "body", name=f"{finger}_base", pos=_fmt(PALM_HALF[0], _BASE_Y[finger], 0),
@@ -250,12 +279,15 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         _sub(base, "inertial", pos="0 0 0", mass=0.005, diaginertia="1e-7 1e-7 1e-7")
         if finger != "middle":
             rng = {"index": "-0.3 0.3", "ring": "-0.2 0.1", "pinky": "-0.35 0.1"}[finger]
+            # Unactuated under grip actuation: a spring holds the fingers' spread.
+            spring = 0.05 if finger == "ring" else (_ABD_SPRING if opts.grip_actuation else 0.0)
             _sub(base, "joint", name=f"{finger}_abd", axis="0 0 1", range=rng, damping=0.05,
-                 armature=1e-4, stiffness=0.05 if finger == "ring" else 0.0)
+                 armature=1e-4, stiffness=spring)
         parent, first_x = base, 0.004
         joint_names = tuple(f"{finger}_{j}" for j in ("mcp", "pip", "dip"))
         ranges = tuple(_FLEX_RANGE[j] for j in ("mcp", "pip", "dip"))
-        stiffness = tuple(_FLEX_STIFFNESS[j] for j in ("mcp", "pip", "dip"))
+        scale = _GRIP_SPRING_SCALE if opts.grip_actuation else 1.0
+        stiffness = tuple(scale * _FLEX_STIFFNESS[j] for j in ("mcp", "pip", "dip"))
         # Flexion about +y curls the phalanx's x axis towards -z: under the palm.
         flex_axis, first_euler = "0 1 0", _fmt(0, 0, 0)
     pad_angle = PAD_ANGLE[finger]
@@ -279,7 +311,7 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         for hook in opts.sensor_hooks:
             hook(HookContext(finger, phalanx, body, sensor, length, r, pad_angle))
         parent, x = body, length
-    if finger != "thumb":
+    if finger != "thumb" or opts.grip_actuation:
         flex = _sub(tendon, "fixed", name=f"T_{finger}_flex")
         for joint in joint_names:
             _sub(flex, "joint", joint=joint, coef=1)
