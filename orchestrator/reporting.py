@@ -138,11 +138,42 @@ def build_campaign_report(
     plan, notes = campaign_plan(
         store, campaign, group_by=group_by, compare=compare, pair_by=pair_by
     )
+    runs = training_runs(store, campaign)
     return build_report(
         campaign, campaign_records(store, campaign), plan, notes=notes,
-        training_runs=training_runs(store, campaign), provenance=campaign_provenance(store, campaign),
-        reference=published_reference(campaign),
+        training_runs=runs, provenance=campaign_provenance(store, campaign),
+        reference=published_reference(campaign), sections=seed_sections(store, campaign, runs),
     )
+
+
+def seed_sections(store: Store, campaign: str, runs: Sequence[TrainingRun]) -> list[Any]:
+    """A seed's own report sections: seed 001's Fig. 8 and DCNN (none for other campaigns)."""
+    from results.seed001 import q_runs, rlmp_sections
+
+    if not q_runs(runs):
+        return []
+    return rlmp_sections(runs, rlmp_dcnn_summaries(store, campaign, runs))
+
+
+def rlmp_dcnn_summaries(store: Store, campaign: str, runs: Sequence[TrainingRun]) -> dict[str, Any]:
+    """Policy name -> the DCNN evaluation inside its RLMP artifact (the held-out predictions)."""
+    from orchestrator.store.artifacts import ArtifactStore
+    from orchestrator.store.layout import artifacts_dir
+    from workers.errors import WorkerError
+    from workers.policies.rlmp import read_meta
+
+    artifacts = ArtifactStore(artifacts_dir())
+    out: dict[str, Any] = {}
+    for run in runs:
+        if run.state != "done" or not artifacts.has(run.job):
+            continue
+        try:
+            dcnn = read_meta(artifacts.get(run.job)).get("dcnn")
+        except WorkerError:
+            continue  # not an RLMP artifact
+        if dcnn:
+            out[run.policy] = dcnn
+    return out
 
 
 def campaign_provenance(store: Store, campaign: str) -> dict[str, Any]:

@@ -68,6 +68,20 @@ class AnalysisPlan:
 
 
 @dataclass(frozen=True, slots=True)
+class ReportSection:
+    """A seed's own section of the report: Markdown text and its figures (see
+    :func:`results.seed001.rlmp_sections`).
+
+    ``plots`` maps a PNG file name to its bytes, ``captions`` the same names to titles.
+    """
+
+    title: str
+    markdown: str
+    plots: Mapping[str, bytes] = field(default_factory=dict)
+    captions: Mapping[str, str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True, slots=True)
 class Report:
     """Everything the renderers need; ``records`` are kept for the plots."""
 
@@ -87,6 +101,7 @@ class Report:
     """What made the numbers (versions, commit, spec hash, artifact keys, nodes); see
     ``orchestrator.reporting.campaign_provenance``. Empty for records of unknown origin."""
     published: tuple[PublishedRow, ...] = ()  # the paper's figures beside ours (not in the JSON)
+    sections: tuple[ReportSection, ...] = ()  # a seed's own sections (results.seed001), not in the JSON
 
 
 def build_report(
@@ -98,6 +113,7 @@ def build_report(
     training_runs: Sequence[TrainingRun] = (),
     provenance: Mapping[str, Any] | None = None,
     reference: Mapping[str, Any] | None = None,
+    sections: Sequence[ReportSection] = (),
 ) -> Report:
     """Aggregate, compare and tabulate the transfer matrices of one campaign's trials.
 
@@ -150,6 +166,7 @@ def build_report(
         training=tuple(final_return_table(training_runs)),
         provenance=dict(provenance or {}),
         published=tuple(published_rows(reference, records, comparisons)) if reference else (),
+        sections=tuple(sections),
     )
 
 
@@ -439,6 +456,10 @@ def render_markdown(report: Report, images: Mapping[str, str] | None = None) -> 
             out += [f"![{PLOT_TITLES['learning_curves.png']}]({images['learning_curves.png']})", ""]
         out += _md_table(*_training_rows(report))
         out += ["", _TRAINING_NOTE, ""]
+    for section in report.sections:
+        out += [f"## {section.title}", ""]
+        out += [f"![{section.captions.get(n, n)}]({images.get(n, n)})" for n in section.plots] + [""]
+        out += [section.markdown, ""]
     prov = provenance_lines(report.provenance)
     if prov:
         out += ["## Provenance", "", "```", *prov, "```", ""]
@@ -522,6 +543,14 @@ def render_html(report: Report, plots: Mapping[str, bytes] | None = None) -> str
     if report.training:
         parts += ["<h2>Training</h2>", _figure("learning_curves.png", plots.get("learning_curves.png"))]
         parts += [_html_table(*_training_rows(report)), f"<p><small>{html.escape(_TRAINING_NOTE)}</small></p>"]
+    for section in report.sections:
+        parts.append(f"<h2>{html.escape(section.title)}</h2>")
+        for name, png in section.plots.items():
+            title = html.escape(section.captions.get(name, name))
+            data = base64.b64encode(png).decode("ascii")
+            parts.append(f'<figure><img alt="{title}" src="data:image/png;base64,{data}">'
+                         f"<figcaption>{title}</figcaption></figure>")
+        parts.append(f"<pre>{html.escape(section.markdown)}</pre>")
     prov = provenance_lines(report.provenance)
     if prov:
         parts += ["<h2>Provenance</h2>", "<pre>" + html.escape("\n".join(prov)) + "</pre>"]
@@ -542,6 +571,9 @@ def render_files(report: Report, formats: Sequence[str] = FORMATS) -> dict[str, 
         curves = learning_curve_plot(report.training_runs)
         if curves is not None:
             plots["learning_curves.png"] = curves
+    if plots is not None and "md" in formats:
+        for section in report.sections:
+            plots.update(section.plots)
     files: dict[str, bytes] = {}
     if "md" in formats:
         files["report.md"] = render_markdown(report, {name: name for name in plots}).encode()

@@ -30,7 +30,13 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from workers.errors import WorkerError
-from workers.sim.runner import RUNNER_SETTINGS, policy_hand, policy_scene, sim_settings, trial_randomization
+from workers.sim.runner import (
+    RUNNER_SETTINGS,
+    policy_hand,
+    policy_scene,
+    sim_settings,
+    trial_randomization,
+)
 
 if TYPE_CHECKING:
     from workers.sim.env import ProduceGraspEnv

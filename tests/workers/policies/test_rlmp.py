@@ -14,12 +14,13 @@ from workers.training.rl import LocalSession, RLJob
 from workers.training.tabular import TabularConfig, td_update
 from workers.trial import TrialSpec, run_trial
 
-HYPER = {"operators": 2, "demos_per_operator": 1, "total_timesteps": 4, "checkpoint_every": 2}
+HYPER = {"operators": 3, "demos_per_operator": 1, "total_timesteps": 4, "checkpoint_every": 2}
+SIM = {"duration_s": 7.0, "plan": {"timing": {"approach": 1.8}}}  # as campaigns/seed001_rlmp*.yaml
 
 
 def _job(**params: object) -> RLJob:
     return RLJob(key="k", policy_type="rlmp-qlearning-v1", objects=("rubber_doll",),
-                 policy_params={"gamma": 0.3, **params}, hyper=HYPER, seed=5)
+                 policy_params={"gamma": 0.3, **params}, hyper=HYPER, seed=5, sim=SIM)
 
 
 def test_the_registry_builds_rl_trained_policies() -> None:
@@ -50,7 +51,7 @@ def test_qlearning_trains_logs_fig8_figures_and_grasps_in_a_trial() -> None:
     assert set(meta["glove_mapping_errors"]) == {"theta_imu", "theta_flex", "theta_fused"}
     spec = TrialSpec(key="t0", campaign="c", spec_hash="h", block="b", policy="q", policy_type="rlmp-qlearning-v1",
                      object="rubber_doll", index=0, seed=11, success={"min_prehensile": 4.0, "min_quality": 3.0},
-                     logging={"enabled": False})
+                     logging={"enabled": False}, sim=SIM)
     result = run_trial(spec, artifact)
     assert result.error is None and result.outcome is not None
     assert 0.0 <= result.outcome.prehensile_score <= 4.0
@@ -84,7 +85,7 @@ def test_the_per_object_baseline_grips_each_object_with_its_own_mean_and_command
         rlmp_fixed_torque({"per_objet": True}, artifact)
     learned = rlmp_qlearning({}, rlmp_qlearning.train_rl(LocalSession(_job())))
     spec = TrialSpec(key="t2", campaign="c", spec_hash="h", block="b", policy="q", policy_type="rlmp-qlearning-v1",
-                     object="rubber_doll", index=0, seed=3, logging={"enabled": False})
+                     object="rubber_doll", index=0, seed=3, logging={"enabled": False}, sim=SIM)
     from workers.sim.runner import run_sim_trial
 
     grips = []

@@ -346,9 +346,11 @@ TAXEL_HALF_DEPTH = 0.002  # m: contact points lie within ~1 mm of the surface
 TAXEL_FILL = 0.94  # a taxel covers this fraction of its pitch in each direction
 
 
-def pad_taxels(
-    length: float, radius: float, pad_angle: float, rows: int, cols: int
-) -> list[tuple[int, int, tuple[float, float, float], tuple[tuple[float, ...], ...], tuple[float, float]]]:
+Vec3 = tuple[float, float, float]
+PadTaxel = tuple[int, int, Vec3, tuple[Vec3, Vec3, Vec3], tuple[float, float]]
+
+
+def pad_taxels(length: float, radius: float, pad_angle: float, rows: int, cols: int) -> list[PadTaxel]:
     """Where each taxel of a distal pad lies, in the phalanx frame (x along it, from its joint).
 
     Returns ``(row, col, centre, (x axis, y axis, outward normal), (half along, half across))``
@@ -360,7 +362,7 @@ def pad_taxels(
     cyl, cap = length - x0, radius * PAD_CAP_RAD
     pitch_s = (cyl + cap) / rows
     dpsi = PAD_ARC / cols
-    out = []
+    out: list[PadTaxel] = []
     for i in range(rows):
         s = (i + 0.5) * pitch_s
         phi = max(0.0, (s - cyl) / radius)  # polar angle on the cap, 0 on the cylinder
