@@ -53,7 +53,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 job = RLJob(key=f"{name}-{q0}-{gamma}", policy_type=f"rlmp-{name}-v1", objects=OBJECTS,
                             policy_params={"gamma": gamma, "epsilon": 0.4, "alpha": 0.2, "q_init": q0},
                             hyper={"operators": 8, "demos_per_operator": args.demos, "total_timesteps": args.epochs},
-                            randomization={"mass_variation": 0.1, "size_variation": 0.05}, seed=args.seed)
+                            randomization={"mass_variation": 0.1, "size_variation": 0.05}, seed=args.seed,
+                            sim={"duration_s": 7.0, "plan": {"timing": {"approach": 1.8}}})  # as the campaigns
                 t0 = time.perf_counter()
                 session = LocalSession(job)
                 meta = read_meta(factory.train_rl(session))

@@ -1,6 +1,9 @@
 # Seed 001 ("Human-like Dexterous Grasping Through Reinforcement Learning and
 # Multimodal Perception", Sec. 4.3-4.4) at the paper's scale.
 #
+# The grasps run on the five-fingered hand with 5x5 taxel pads on every fingertip
+# (workers/sim/five_finger/grip_hand.py: the tactile state comes from the 25 x 5
+# pressure matrix, the action is one torque per finger).
 # Every RL policy first records glove demonstrations in the sim (eight operators x
 # 10 per object, Sec. 4.3: "over 10 trials"), learns its standard-grasp band and
 # initial torque from them, then refines a per-object 3x3 Q-table online over
@@ -16,10 +19,9 @@
 #   DCNN on snapshots of 50 greedy grasps per object (held-out grasps; accuracy,
 #   confusion and precision / recall in its artifact, results.classification).
 # The paper's published figures: campaigns/reference/seed001_rlmp.yaml.
-# Cost, from measured figures (README "Seed 001"): one simulated grasp takes 0.3-0.6 s
+# Cost (README "Seed 001"): a seven-second grasp of the five-fingered hand takes ~1.5-2 s
 # on one (shared) core; 21 training jobs x (320 demonstrations + 400 learning grasps),
-# 200 DCNN grasps and 960 trials are ~16,300 grasps: 1.4-2.7 core-hours. The reduced
-# campaign (216 trials, 9 jobs) took 6.1-12.4 min on this machine's two shared cores.
+# 200 DCNN grasps and 960 trials are ~16,300 grasps: 7-9 core-hours.
 name: seed001_rlmp
 description: Tactile RL (Q-learning / SARSA, three discount factors) on four objects, glove demonstrations, tactile DCNN.
 seed: 1

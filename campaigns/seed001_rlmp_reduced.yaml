@@ -3,7 +3,8 @@
 # demonstrations) against the fixed-torque baseline (the demonstrations' mean torque
 # over all objects) and its per-object ablation on the four objects, plus the tactile
 # DCNN (trained by `qlearning_g05_dcnn`: the same training as qlearning[gamma=0.5] plus the
-# DCNN stage). Budgets: one demonstration per operator and object (32 per policy),
+# DCNN stage), all on the five-fingered hand with 5x5 fingertip pads. Budgets: two
+# demonstrations per operator and object (64 per policy),
 # 15 learning epochs, 6 trials per cell. The full-scale version is
 # campaigns/seed001_rlmp.yaml; the paper's figures: campaigns/reference/seed001_rlmp.yaml.
 name: seed001_rlmp_reduced

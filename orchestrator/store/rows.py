@@ -14,7 +14,7 @@ if TYPE_CHECKING:
     from workers.trial import TrainingJob, TrialSpec
 
 
-def trial_row(campaign: str, ord_: int, t: TrialSpec, memo: dict[int, str]) -> tuple[Any, ...]:
+def trial_row(campaign: str, ord_: int, t: TrialSpec, memo: dict[int, tuple[Any, str]]) -> tuple[Any, ...]:
     """The INSERT parameters of one expanded trial (see ``Store.create_campaign``)."""
     return (
         t.key, campaign, ord_, t.block, t.policy, t.policy_type, t.trained_on, t.object,
@@ -22,12 +22,14 @@ def trial_row(campaign: str, ord_: int, t: TrialSpec, memo: dict[int, str]) -> t
     )  # fmt: skip
 
 
-def spec_json(t: TrialSpec, memo: dict[int, str]) -> str:
+def spec_json(t: TrialSpec, memo: dict[int, tuple[Any, str]]) -> str:
     """``json.dumps(t.to_dict())``, about five times faster for a campaign's worth of trials.
 
     Trials of one cell share their mapping objects (randomization, sim, ...), so each
-    is encoded once: ``memo`` maps ``id(mapping)`` to its JSON, valid while the
-    trials are alive (the caller's list keeps them).
+    is encoded once: ``memo`` maps ``id(mapping)`` to (the mapping, its JSON). It keeps
+    the mapping alive: trials streamed from a generator die after their row, and a dead
+    mapping's id, reused by a new one, read back another mapping's JSON (a cell's empty
+    object_overrides stored as a previous cell's policy params).
     """
     parts = []
     for name in t.__dataclass_fields__:
@@ -39,7 +41,10 @@ def spec_json(t: TrialSpec, memo: dict[int, str]) -> str:
         elif isinstance(v, bool | int):
             frag = "true" if v is True else "false" if v is False else str(v)
         elif isinstance(v, dict | Mapping):
-            frag = memo.get(id(v)) or memo.setdefault(id(v), json.dumps(dict(v), sort_keys=True, default=str))
+            hit = memo.get(id(v))
+            if hit is None or hit[0] is not v:
+                hit = memo[id(v)] = (v, json.dumps(dict(v), sort_keys=True, default=str))
+            frag = hit[1]
         else:
             frag = json.dumps(v, default=str)
         parts.append(f"{_encode_str(name)}: {frag}")
@@ -60,7 +65,7 @@ def insert_campaign(
     spec_path, owner, priority, retries). ``trials`` may be a generator: it is
     consumed once, row by row, and the total written after it."""
     now = time.time()
-    memo: dict[int, str] = {}
+    memo: dict[int, tuple[Any, str]] = {}
     conn.execute(
         "INSERT INTO campaigns (name, spec_hash, spec_yaml, spec_path, owner, priority,"
         " retries, state, total, created_at, updated_at)"

@@ -213,3 +213,22 @@ def test_import_creates_an_imported_campaign(tmp_path: Path) -> None:
         s.import_trials("from-csv", IMPORT_ROWS, "d")
         assert s.campaign("from-csv").state == "imported"
         assert [r["key"] for r in s.trial_rows("from-csv")] == ["c1-00000", "lab-1"]
+
+
+def test_trials_streamed_from_a_generator_keep_their_own_mappings() -> None:
+    """A trial's mappings are encoded once per object; a dead trial's mapping id, reused
+    by the next trial's, must not read back the dead one's JSON (the row memo keeps it alive)."""
+    import json
+    from typing import Any
+
+    from orchestrator.store.rows import spec_json
+
+    def trials() -> Iterator[TrialSpec]:
+        for i in range(300):  # fresh dicts each time: CPython reuses the freed ones' ids
+            yield TrialSpec(key=f"k{i}", campaign="c", spec_hash="h", block="b", policy="p", policy_type="noop-v1",
+                            object="o", index=i, seed=i, policy_params={"i": i}, object_overrides={})
+
+    memo: dict[int, tuple[Any, str]] = {}
+    for i, t in enumerate(trials()):
+        row = json.loads(spec_json(t, memo))
+        assert row["policy_params"] == {"i": i} and row["object_overrides"] == {}
