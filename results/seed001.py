@@ -128,7 +128,8 @@ def dcnn_markdown(policy: str, summary: Mapping[str, Any]) -> str:
     dcnn = evaluate(y_true, y_pred, classes)
     parts = [f"### {policy}", "",
              f"{summary.get('n_test', len(y_true))} held-out snapshots of held-out grasps "
-             f"({summary.get('grasps_kept', '?')} successful grasps recorded in all; "
+             f"({summary.get('grasps_kept', '?')} grasps recorded in all, from "
+             f"{summary.get('snapshots_from', 'successful grasps')}; "
              f"{summary.get('n_train', '?')} training snapshots; image {summary.get('image_shape')}; "
              f"best epoch {summary.get('best_epoch')}). Snapshots of one grasp are correlated: the "
              "effective test size is the held-out grasps, not the frames.", "",

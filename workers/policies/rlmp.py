@@ -68,7 +68,8 @@ HYPER_DEFAULTS: Mapping[str, Any] = {
     "dcnn_grasps": 0, "dcnn_taxel_cols": 5, "dcnn_loss": "mse", "dcnn_max_epochs": 300,
 }
 HAND = "five_finger_5x5"  # the hand the policies are registered with (workers/policies/__init__.py)
-SLIP_STABLE_MM = 5.0  # the hold counts as stable while the object moved less than this in the hand
+SLIP_STABLE_MM = 5.0
+DCNN_MIN_PRESSURE_N = 0.05  # a DCNN snapshot needs this much total force on the pads  # the hold counts as stable while the object moved less than this in the hand
 
 
 def _hyper(job_hyper: Mapping[str, Any]) -> dict[str, Any]:
@@ -304,6 +305,7 @@ def _train_dcnn(factory: RLMPFactory, state: Mapping[str, Any], hyper: Mapping[s
     meta = {"tables": state["tables"], "objects": state["objects"], "algorithm": factory.algorithm,
             "params": dict(job.policy_params), "hyper": dict(hyper), "baseline_grip_nm": state["baseline_grip_nm"]}
     recorded: list[dict[str, Any]] = []
+    touched: list[dict[str, Any]] = []
     n_fingers = 1
     for i, obj in enumerate(job.objects):
         for g in range(int(hyper["dcnn_grasps"])):
@@ -312,14 +314,26 @@ def _train_dcnn(factory: RLMPFactory, state: Mapping[str, Any], hyper: Mapping[s
             seed = int(np.random.default_rng([int(job.seed), 55, i, g]).integers(2**31))
             out = episodes.run(obj, policy, seed)
             n_fingers = policy.motors.n
-            if out.success and controller._inner is not None:
-                recorded.append({"object": obj, "frames": controller._inner.frames})
+            if controller._inner is None:
+                continue
+            # Snapshots where the pads feel the object (an empty hand says nothing of it).
+            frames = [f for f in controller._inner.frames if float(np.sum(f)) > DCNN_MIN_PRESSURE_N]
+            if frames:
+                touched.append({"object": obj, "frames": frames})
+                if out.success:
+                    recorded.append(touched[-1])
+    # The paper trains on successful grasps; where fewer than two objects have any, on
+    # every grasp whose pads felt the object (recorded as such in the summary).
+    source = "successful grasps"
+    if len({r["object"] for r in recorded}) < 2:
+        recorded, source = touched, "every grasp that touched the object (too few successful grasps)"
     data = snapshots_from_episodes(recorded, list(job.objects), n_fingers, int(hyper["dcnn_taxel_cols"]))
     res = train_dcnn(data, seed=int(job.seed), loss=str(hyper["dcnn_loss"]),
                      max_epochs=int(hyper["dcnn_max_epochs"]), threads=int(getattr(job, "cpus", 1)),
                      on_epoch=lambda e, m: session.log(int(state["epoch"]) + e, {f"dcnn/{k}": v for k, v in m.items()}))
     summary = res.summary()
     summary["grasps_kept"] = len(recorded)
+    summary["snapshots_from"] = source
     summary["image_shape"] = list(data.images.shape[1:])
     summary["state_dict_b64"] = base64.b64encode(res.state_dict).decode()
     return summary
