@@ -28,7 +28,8 @@ from results.classification import compare_classifiers, evaluate
 from results.learning import TrainingRun
 from results.report import ReportSection
 
-SETTLE_TOL = 0.1  # a Q curve has settled once it stays this close to its last value
+SETTLE_TOL = 0.1  # a Q curve has settled once it stays this close to its last value ...
+SETTLE_EPOCHS = 5  # ... for at least this many epochs
 _GAMMA = re.compile(r"gamma=([0-9.]+)")
 
 
@@ -54,9 +55,9 @@ def q_runs(runs: Sequence[TrainingRun]) -> list[TrainingRun]:
     return out
 
 
-def settle_epoch(values: Sequence[float], tol: float = SETTLE_TOL) -> int | None:
+def settle_epoch(values: Sequence[float], tol: float = SETTLE_TOL, min_epochs: int = SETTLE_EPOCHS) -> int | None:
     """The first epoch (1-based) from which every value is within ``tol`` of the last, or None
-    when only the last epoch is (the curve has not settled within the run)."""
+    when that run of epochs is shorter than ``min_epochs`` (the curve has not settled)."""
     v = np.asarray(values, dtype=float)
     if v.size < 2:
         return None
@@ -64,7 +65,7 @@ def settle_epoch(values: Sequence[float], tol: float = SETTLE_TOL) -> int | None
     k = v.size
     while k > 0 and close[k - 1]:
         k -= 1
-    return None if k >= v.size - 1 else k + 1
+    return None if v.size - k < min_epochs else k + 1
 
 
 def fig8_rows(runs: Sequence[TrainingRun]) -> list[list[str]]:
@@ -117,7 +118,7 @@ def _md_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
 
 
 FIG8_HEADER = ("policy", "algorithm", "gamma", "epochs", "mean Q, epoch 1", "mean Q, last",
-               "max |dQ|, first 5", "max |dQ|, last 5", f"settled (within {SETTLE_TOL})",
+               "max |dQ|, first 5", "max |dQ|, last 5", f"settled (within {SETTLE_TOL} for {SETTLE_EPOCHS}+ epochs)",
                "training success, last 5")
 
 

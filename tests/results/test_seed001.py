@@ -14,13 +14,14 @@ def _run(policy: str, job: str, q: list[float]) -> TrainingRun:
 
 
 def test_a_curve_settles_where_it_stays_near_its_last_value_and_a_rising_one_does_not() -> None:
-    assert settle_epoch([0.0, 1.0, 1.95, 2.0, 2.02, 2.0]) == 3
+    assert settle_epoch([0.0, 1.0, 1.95, 2.0, 2.02, 2.0, 2.0]) == 3
     assert settle_epoch([0.0, 0.5, 1.0, 1.5, 2.0]) is None  # still rising at the end
+    assert settle_epoch([0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0]) is None  # a late jump: not settled
     assert settle_epoch([1.0]) is None
 
 
 def test_fig8_has_a_row_per_learner_and_nothing_for_other_curves() -> None:
-    runs = [_run("qlearning[gamma=0.1]", "a", [1.0, 1.2, 1.25, 1.25]),
+    runs = [_run("qlearning[gamma=0.1]", "a", [1.0, 1.2, 1.25, 1.25, 1.25, 1.25, 1.25]),
             _run("sarsa[gamma=0.5]", "b", [1.0, 1.5, 2.0, 2.5]),
             TrainingRun("ppo", "c", 1, ({"step": 10, "at": 0.0, "mean_return": 3.0},))]
     rows = {r[0]: r for r in fig8_rows(runs)}
