@@ -17,7 +17,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query
 from fastapi.concurrency import run_in_threadpool
 
-from orchestrator.service.server import ENDED, Auth, Service, Svc
+from orchestrator.service.app_state import ENDED, Auth, Service, Svc
 from orchestrator.service.web.training import MAX_POINTS, training_jobs
 
 
