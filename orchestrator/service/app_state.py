@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Annotated, Any
 
 from fastapi import Depends, HTTPException, Request, Security
+from fastapi.routing import APIRoute
 from fastapi.security import HTTPBearer
 
 from orchestrator.campaign.spec import CAMPAIGN_NAME_PATTERN
@@ -178,6 +179,34 @@ def _service(request: Request) -> Service:
 def _user(request: Request, _: Annotated[Any, Security(BEARER)]) -> User:
     # The header is read as sent (not as HTTPBearer parsed it): ``bearer_token`` decides.
     return _service(request).user(request.headers.get("authorization"))
+
+
+def known_query_only(request: Request) -> None:
+    """Refuse a query parameter the route does not take (422, with a did-you-mean).
+
+    FastAPI ignores them, so ``/trials?sucess=false`` would list every trial as if
+    filtered; an app-wide dependency, so that every route, the web view's too, says so.
+    """
+    route = request.scope.get("route")
+    if not isinstance(route, APIRoute):
+        return
+    known = _query_names(route)
+    for name in request.query_params:
+        if name not in known:
+            from orchestrator.campaign.errors import did_you_mean
+
+            hint = did_you_mean(name, known) if known else "this route takes no query parameters"
+            raise HTTPException(422, f"unknown query parameter {name!r}: {hint}")
+
+
+def _query_names(route: APIRoute) -> frozenset[str]:
+    names: set[str] = set()
+    pending = [route.dependant]
+    while pending:  # the route's own parameters and those of its dependencies
+        dependant = pending.pop()
+        names.update(field.alias for field in dependant.query_params)
+        pending.extend(dependant.dependencies)
+    return frozenset(names)
 
 
 Svc = Annotated[Service, Depends(_service)]

@@ -105,14 +105,19 @@ class CampaignEvent(_Answer):
     data: dict[str, Any]
 
 
-class CampaignProgress(CampaignSummary):
-    """The summary plus the live view's snapshot and the newest 20 events."""
+class CampaignSnapshot(CampaignSummary):
+    """The summary plus the live view's snapshot: the data of each server-sent event."""
 
     rate: float = Field(description="Trials finished per second, over the last seconds.")
     eta_s: float | None
     elapsed_s: float
     policies: list[PolicyProgress]
     training_states: dict[str, int] = Field(description="Training jobs of every kind per state.")
+
+
+class CampaignProgress(CampaignSnapshot):
+    """The snapshot plus the newest 20 events."""
+
     events: list[CampaignEvent]
     service: bool = Field(description="Submitted to this service (so resumable through it).")
 

@@ -31,19 +31,30 @@ identifiers (400), and files outside the state directory (404).
 
 from __future__ import annotations
 
+import re
 from collections.abc import AsyncIterator, Callable
 from contextlib import asynccontextmanager
 from pathlib import Path
 from typing import Any
 
-from fastapi import FastAPI, Request
+from fastapi import Depends, FastAPI, Request
 from fastapi.concurrency import run_in_threadpool
 from fastapi.openapi.utils import get_openapi
 from fastapi.responses import JSONResponse
 
 from orchestrator import __version__
 from orchestrator.errors import GraspcampError
-from orchestrator.service.app_state import ENDED, MAX_BODY_BYTES, MAX_TRIALS, Auth, Service, Svc
+from orchestrator.service.app_state import (
+    ENDED,
+    KEY_RE,
+    MAX_BODY_BYTES,
+    MAX_TRIALS,
+    NAME_RE,
+    Auth,
+    Service,
+    Svc,
+    known_query_only,
+)
 from orchestrator.service.queue import CampaignQueue, RunCampaign
 from orchestrator.service.routes import (
     artifacts,
@@ -91,6 +102,19 @@ async def deliberate_error(request: Request, error: Exception) -> JSONResponse:
     if issues:
         body["issues"] = [str(i) for i in issues]
     return JSONResponse(body, status_code=status_of(error))
+
+
+async def method_not_allowed(request: Request, error: Exception) -> JSONResponse:
+    """405 whose ``Allow`` lists every method of the path: Starlette names only those of
+    the first route that matched it, and ``GET`` and ``POST /campaigns`` are two routes."""
+    first = getattr(error, "headers", None) or {}
+    allowed = {m.strip() for m in first.get("Allow", "").split(",") if m.strip()}
+    for template, item in request.app.openapi()["paths"].items():
+        if re.fullmatch(re.sub(r"\\{[^/]+?\\}", "[^/]+", re.escape(template)), request.url.path):
+            allowed.update(method.upper() for method in item)
+    return JSONResponse(
+        {"detail": "Method Not Allowed"}, status_code=405, headers={"Allow": ", ".join(sorted(allowed))}
+    )
 
 
 def create_app(
@@ -146,9 +170,11 @@ def create_app(
         # from the internet, so the document is served and the viewer is the reader's.
         docs_url=None, redoc_url=None,
         description="Robot-grasping campaigns: submit a YAML spec, watch it run, read its report.",
+        dependencies=[Depends(known_query_only)],
     )  # fmt: skip
     for kind in (GraspcampError, WorkerError, ResultsError):
         app.add_exception_handler(kind, deliberate_error)
+    app.add_exception_handler(405, method_not_allowed)
     for router in ROUTERS:
         app.include_router(router)
     app.include_router(web_router())
@@ -163,20 +189,41 @@ def create_app(
 
 
 def openapi_document(app: FastAPI, max_body_bytes: int) -> dict[str, Any]:
-    """FastAPI's document plus what it cannot see: the YAML body of ``POST /campaigns``
-    (the campaign spec's JSON schema, under ``components/schemas``) and the body limit."""
+    """FastAPI's document plus what it cannot see in the routes' signatures.
+
+    - The YAML body of ``POST /campaigns``: the campaign spec's JSON schema (under
+      ``components/schemas``) and the body limit.
+    - What the shared dependencies refuse, on every route that has them (the web view's
+      too): 401 where the token is needed, and for a ``{name}`` or ``{key}`` in the path
+      the pattern ``Service.campaign`` and the trial routes check, with 400 and 404.
+    """
     from orchestrator.campaign.spec import CampaignSpec
+    from orchestrator.service.models import CampaignSnapshot
+    from orchestrator.service.routes import refusal_object
 
     doc = get_openapi(
         title=app.title, version=app.version, description=app.description, routes=app.routes
     )
-    spec = CampaignSpec.model_json_schema(ref_template="#/components/schemas/{model}")
     schemas = doc.setdefault("components", {}).setdefault("schemas", {})
-    for name, schema in {**spec.pop("$defs", {}), "CampaignSpec": spec}.items():
-        if name in schemas:  # a response model of the same name would be shadowed silently
-            raise RuntimeError(f"OpenAPI schema name {name!r} is both a response and a spec model")
-        schemas[name] = schema
+    for model in (CampaignSpec, CampaignSnapshot):  # referenced by hand: the body, the events
+        schema = model.model_json_schema(ref_template="#/components/schemas/{model}")
+        for name, part in {**schema.pop("$defs", {}), model.__name__: schema}.items():
+            if schemas.setdefault(name, part) != part:  # two models of one name: say so
+                raise RuntimeError(f"two OpenAPI schemas are called {name!r}")
     doc["paths"]["/campaigns"]["post"]["requestBody"] = campaigns.spec_request_body(max_body_bytes)
+    patterns = {"name": NAME_RE.pattern, "key": f"^{KEY_RE.pattern}$"}
+    for operation in (op for item in doc["paths"].values() for op in item.values()):
+        responses = operation.setdefault("responses", {})
+        # Every route can refuse a query parameter it does not take (``known_query_only``),
+        # and FastAPI's own 422 (a list of problems) is one of the shapes ErrorAnswer allows.
+        responses["422"] = refusal_object(422)
+        if operation.get("security"):
+            responses.setdefault("401", refusal_object(401))
+        for parameter in operation.get("parameters", []):
+            if parameter["in"] == "path" and parameter["name"] in patterns:
+                parameter["schema"].setdefault("pattern", patterns[parameter["name"]])
+                for code in (400, 404):
+                    responses.setdefault(str(code), refusal_object(code))
     return doc
 
 

@@ -6,8 +6,6 @@ import socket
 import sqlite3
 from collections.abc import Iterator
 from pathlib import Path
-from typing import Any
-from urllib.parse import quote
 
 import httpx
 import pytest
@@ -278,36 +276,5 @@ def test_fuzzed_specs_never_get_a_5xx(fuzz_client: httpx.Client) -> None:
     post()
 
 
-def test_every_route_of_the_openapi_document_survives_fuzzed_parameters(fuzz_client: httpx.Client) -> None:
-    """Schemathesis in miniature: each operation of /openapi.json with hypothesis-made path
-    and query values (schemathesis itself is not a dependency of the project)."""
-    from hypothesis import HealthCheck, given, settings
-    from hypothesis import strategies as st
-
-    doc = fuzz_client.get("/openapi.json").json()
-    words = st.one_of(
-        st.text(st.characters(codec="utf-8", exclude_categories=["Cs"]), max_size=40),
-        st.sampled_from(["legit", "..", "%2e%2e", "graspcamp.sqlite", "a" * 300, "-1", "1e9"]),
-    )
-    operations = [
-        (method, path, op) for path, item in doc["paths"].items() for method, op in item.items()
-        if not path.endswith("/events")  # an endless stream by design
-    ]  # fmt: skip
-    assert len(operations) >= 15
-
-    @settings(max_examples=150, deadline=None, database=None,
-              suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])  # fmt: skip
-    @given(st.sampled_from(operations), st.data())
-    def call(operation: tuple[str, str, dict[str, Any]], data: st.DataObject) -> None:
-        method, path, op = operation
-        query = {}
-        for p in op.get("parameters", []):
-            value = data.draw(words)
-            if p["in"] == "path":
-                path = path.replace("{" + p["name"] + "}", quote(value, safe="") or "x")
-            elif p["in"] == "query" and data.draw(st.booleans()):
-                query[p["name"]] = value
-        body = data.draw(st.binary(max_size=200)) if method == "post" else None
-        _no_server_error(fuzz_client.request(method.upper(), path, params=query, content=body))
-
-    call()
+# Every operation of the OpenAPI document with fuzzed path, query and body values: schemathesis,
+# in test_service_openapi.py (it replaced a hand-made miniature of it here).

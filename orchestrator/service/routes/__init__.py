@@ -31,3 +31,9 @@ REFUSALS = {
 def refusals(*codes: int) -> dict[int | str, dict[str, Any]]:
     """``responses=`` for a route: each of ``codes`` answers an ``ErrorAnswer``."""
     return {code: {"model": ErrorAnswer, "description": REFUSALS[code]} for code in codes}
+
+
+def refusal_object(code: int) -> dict[str, Any]:
+    """The OpenAPI response object of a refusal, for a document built by hand."""
+    schema = {"$ref": "#/components/schemas/ErrorAnswer"}
+    return {"description": REFUSALS[code], "content": {"application/json": {"schema": schema}}}

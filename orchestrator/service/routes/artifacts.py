@@ -18,7 +18,7 @@ from orchestrator.service.routes import refusals
 if TYPE_CHECKING:
     from orchestrator.store.artifacts import ArtifactStore
 
-router = APIRouter(tags=["artifacts"], responses=refusals(401))
+router = APIRouter(tags=["artifacts"])
 
 
 def _artifact_store(svc: Service) -> ArtifactStore:

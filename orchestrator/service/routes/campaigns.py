@@ -19,7 +19,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, HTTPException, Query, Request
 from fastapi.concurrency import run_in_threadpool
 
-from orchestrator.service.app_state import MAX_BODY_BYTES, MAX_TRIALS, Auth, Svc
+from orchestrator.service.app_state import MAX_BODY_BYTES, MAX_TRIALS, NAME_RE, Auth, Svc
 from orchestrator.service.models import CampaignList, CampaignProgress, CampaignSummary
 from orchestrator.service.queue import managed_campaigns
 from orchestrator.service.routes import refusals
@@ -48,7 +48,7 @@ def spec_request_body(max_body_bytes: int) -> dict[str, Any]:
     }
 
 
-router = APIRouter(tags=["campaigns"], responses=refusals(401))
+router = APIRouter(tags=["campaigns"])
 
 
 @router.post(
@@ -60,7 +60,7 @@ async def submit(
     request: Request, svc: Svc, user: Auth,
     priority: Annotated[int, Query(ge=-1000, le=1000, description="Higher starts sooner.")] = 0,
     source: Annotated[str, Query(max_length=200, description="The file name messages cite.")] = "submitted.yaml",
-    as_name: Annotated[str | None, Query(alias="as", max_length=64,
+    as_name: Annotated[str | None, Query(alias="as", max_length=64, json_schema_extra={"pattern": NAME_RE.pattern},
                                          description="Run it under this name, not the spec's.")] = None,
 ) -> dict[str, Any]:  # fmt: skip
     """Validate, expand and store a campaign (all or nothing); the queue starts it."""

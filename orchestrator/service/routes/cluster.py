@@ -8,9 +8,8 @@ from fastapi import APIRouter
 
 from orchestrator.service.app_state import Auth
 from orchestrator.service.models import WorkerList
-from orchestrator.service.routes import refusals
 
-router = APIRouter(tags=["cluster"], responses=refusals(401))
+router = APIRouter(tags=["cluster"])
 
 
 @router.get("/workers", response_model=WorkerList)

@@ -1,7 +1,7 @@
 """``GET /campaigns/{name}/events``: a campaign's progress as server-sent events.
 
 Each ``progress`` event's data is the JSON of ``GET /campaigns/{name}`` less its events
-(``models.CampaignProgress`` without ``events`` and ``service``), sent when something
+(``models.CampaignSnapshot``), sent when something
 but the clock changed, and at least every ``SSE_REFRESH_S``; an ``end`` event (the
 same data) closes the stream once the campaign will not move without a resume.
 """
@@ -24,13 +24,24 @@ SSE_POLL_S = 0.5
 SSE_REFRESH_S = 2.0
 CLOCK_FIELDS = ("rate", "eta_s", "elapsed_s")  # change every poll; not news on their own
 
-router = APIRouter(tags=["campaigns"], responses=refusals(401))
+# OpenAPI 3.1 reads an event stream's schema as the schema of each event.
+EVENT_SCHEMA = {
+    "type": "object", "required": ["event", "data"],
+    "properties": {
+        "event": {"enum": ["progress", "end"]},
+        "data": {"type": "string", "contentMediaType": "application/json",
+                 "contentSchema": {"$ref": "#/components/schemas/CampaignSnapshot"}},
+    },
+}  # fmt: skip
+
+router = APIRouter(tags=["campaigns"])
 
 
 @router.get(
     "/campaigns/{name}/events", response_class=StreamingResponse, responses={
-        200: {"description": "`event: progress` lines until `event: end`.",
-              "content": {"text/event-stream": {"schema": {"type": "string"}}}},
+        200: {"description": "`progress` events until an `end` event; each event's data is "
+                             "the JSON of a `CampaignSnapshot`.",
+              "content": {"text/event-stream": {"schema": EVENT_SCHEMA}}},
         **refusals(400, 404),
     },
 )  # fmt: skip

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from fastapi import APIRouter, HTTPException, Query
+from fastapi import APIRouter, HTTPException, Path, Query
 from fastapi.responses import FileResponse, Response
 
 from orchestrator.service.app_state import Auth, Svc
@@ -31,7 +31,7 @@ def report_file_names() -> set[str]:
     return set(REPORT_FILES.values()) | set(PLOT_TITLES)
 
 
-router = APIRouter(tags=["reports"], responses=refusals(401))
+router = APIRouter(tags=["reports"])
 
 
 @router.get(
@@ -62,11 +62,17 @@ def write_report(name: str, svc: Svc, user: Auth) -> dict[str, Any]:
 @router.get(
     "/campaigns/{name}/report/files/{filename}", response_class=FileResponse, responses={
         200: {"description": "The file (markdown, HTML, JSON or a PNG plot).",
-              "content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}}},
+              "content": {"text/markdown": {"schema": {"type": "string"}},
+                          "text/html": {"schema": {"type": "string"}},
+                          "application/json": {"schema": {"type": "object"}},
+                          "image/png": {"schema": {"type": "string", "format": "binary"}}}},
         **refusals(400, 404),
     },
 )  # fmt: skip
-def report_file(name: str, filename: str, svc: Svc, user: Auth) -> FileResponse:
+def report_file(
+    name: str, filename: Annotated[str, Path(json_schema_extra={"enum": sorted(report_file_names())})],
+    svc: Svc, user: Auth,
+) -> FileResponse:  # fmt: skip
     """One file of the report, as last written."""
     svc.campaign(name, user)
     if filename not in report_file_names():

@@ -18,7 +18,7 @@ from orchestrator.service.auth import User
 from orchestrator.service.models import TrialDetail, TrialPage
 from orchestrator.service.routes import refusals
 
-router = APIRouter(tags=["trials"], responses=refusals(401))
+router = APIRouter(tags=["trials"])
 
 
 @router.get("/campaigns/{name}/trials", response_model=TrialPage, responses=refusals(400, 404))
