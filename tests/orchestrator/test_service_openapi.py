@@ -132,3 +132,66 @@ def served(tmp_path_factory: pytest.TempPathFactory, ray_local: None) -> Iterato
 @schema.parametrize()
 def test_every_operation_conforms_to_the_openapi_document(case: Any, served: str) -> None:
     case.call_and_validate(base_url=served)
+
+
+def _operations() -> dict[tuple[str, str], dict[str, Any]]:
+    document = create_app(Path("/nonexistent/graspcamp.sqlite")).openapi()
+    return {(m.upper(), p): op for p, item in document["paths"].items() for m, op in item.items()}
+
+
+def test_the_document_names_the_token_on_every_route_but_health() -> None:
+    from orchestrator.service.app_state import BEARER
+
+    document = create_app(Path("/nonexistent/graspcamp.sqlite")).openapi()
+    assert document["components"]["securitySchemes"]["token"]["scheme"] == "bearer"
+    assert BEARER.scheme_name == "token"
+    operations = _operations()
+    open_ = sorted(k for k, op in operations.items() if "security" not in op)
+    assert open_ == [("GET", "/health")]
+    for key, op in operations.items():
+        if key not in open_:
+            assert op["security"] == [{"token": []}] and "401" in op["responses"], key
+
+
+def test_the_document_describes_the_yaml_body_and_its_limit() -> None:
+    from orchestrator.service.app_state import MAX_BODY_BYTES
+
+    body = _operations()[("POST", "/campaigns")]["requestBody"]
+    assert body["required"] and set(body["content"]) == {"application/yaml", "text/yaml"}
+    assert f"At most {MAX_BODY_BYTES} bytes" in body["description"]
+    for media in body["content"].values():
+        assert media["schema"] == {"$ref": "#/components/schemas/CampaignSpec"}
+        assert media["x-max-body-bytes"] == MAX_BODY_BYTES
+    small = create_app(Path("/nonexistent/graspcamp.sqlite"), max_body_bytes=4096).openapi()
+    assert "At most 4096 bytes" in small["paths"]["/campaigns"]["post"]["requestBody"]["description"]
+
+
+def test_every_json_route_of_the_service_has_a_response_model() -> None:
+    from fastapi.responses import JSONResponse
+    from fastapi.routing import APIRoute
+
+    from orchestrator.service.server import ROUTERS
+
+    routes = [r for router in ROUTERS for r in router.routes if isinstance(r, APIRoute)]
+    assert len(routes) >= 16
+    # Default(JSONResponse) unless a route streams, sends a file or answers bytes it made.
+    raw = {r.path for r in routes if getattr(r.response_class, "value", r.response_class) is not JSONResponse}
+    assert raw == {"/campaigns/{name}/events", "/campaigns/{name}/report", "/artifacts/{key}",
+                   "/campaigns/{name}/report/files/{filename}", "/campaigns/{name}/trials/{key}/mcap"}
+    assert [r.path for r in routes if r.path not in raw and r.response_model is None] == []
+
+
+def test_an_unknown_query_parameter_is_refused_with_a_did_you_mean(served: str) -> None:
+    import httpx
+
+    auth = {"Authorization": f"Bearer {TOKEN['fuzzer']}"}
+    r = httpx.get(f"{served}/campaigns/{CAMPAIGN}/trials", params={"sucess": "false"}, headers=auth)
+    assert r.status_code == 422
+    assert r.json() == {"detail": "unknown query parameter 'sucess': did you mean 'success'?"}
+
+
+def test_a_wrong_method_is_405_naming_every_method_of_the_path(served: str) -> None:
+    import httpx
+
+    r = httpx.request("DELETE", f"{served}/campaigns")
+    assert r.status_code == 405 and r.headers["allow"] == "GET, POST"
