@@ -227,3 +227,71 @@ class ArtifactEntry(_Row):
 
 class ArtifactList(_Answer):
     artifacts: list[ArtifactEntry]
+
+
+# ------------------------------------------------------------- the web view's routes
+
+
+class Me(_Answer):
+    name: str
+    admin: bool
+
+
+class QueueState(_Answer):
+    slots: int = Field(description="Campaigns that may run at once now.")
+    running: int
+    order: list[str] = Field(description="Queued campaigns this token may see, in start order.")
+
+
+class CampaignCells(_Row):
+    """The report's JSON contract (``results.report.report_json``) plus its counts and notes."""
+
+    campaign: str
+    group_by: list[str]
+    cells: list[dict[str, Any]]
+    comparisons: list[dict[str, Any]]
+    transfer: list[dict[str, Any]]
+    training: list[dict[str, Any]]
+    reference: dict[str, Any] | None
+    provenance: dict[str, Any]
+    done: int
+    errored: int
+    unfinished: int
+    notes: list[str]
+    alpha: float
+    correction: str
+
+
+class TrainingJob(_Row):
+    """One training job with its live figures (null while unknown) and thinned learning curve."""
+
+    job: str
+    kind: str
+    policy_type: str | None
+    object: str | None
+    policies: list[str]
+    state: str
+    attempts: int
+    error: str | None
+    curve: list[dict[str, Any]]
+    curve_points: int
+
+
+class CampaignTraining(_Answer):
+    campaign: str
+    jobs: list[TrainingJob]
+
+
+class StationRow(_Row):
+    """A station: its agent's driver, readiness and operator, and what waits for it."""
+
+    station: str
+    ready: bool
+    running: list[dict[str, Any]]
+    pending: int
+    waiting: list[dict[str, Any]]
+
+
+class StationList(_Answer):
+    stations: list[StationRow]
+    error: str | None = Field(description="Why the agents could not be listed, if they could not.")

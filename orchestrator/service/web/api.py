@@ -19,6 +19,7 @@ from fastapi import APIRouter, Query
 from fastapi.concurrency import run_in_threadpool
 
 from orchestrator.service.app_state import ENDED, Auth, Service, Svc
+from orchestrator.service.models import CampaignCells, CampaignTraining, Me, QueueState, StationList
 from orchestrator.service.web.training import MAX_POINTS, training_jobs
 from orchestrator.store.schema import CampaignRecord
 
@@ -119,17 +120,17 @@ def stations(svc: Service, visible: list[CampaignRecord]) -> dict[str, Any]:
 def api_router() -> APIRouter:
     router = APIRouter()
 
-    @router.get("/me")
+    @router.get("/me", response_model=Me)
     def me(user: Auth) -> dict[str, Any]:
         return {"name": user.name, "admin": user.admin}
 
-    @router.get("/queue")
+    @router.get("/queue", response_model=QueueState)
     def queue(svc: Svc, user: Auth) -> dict[str, Any]:
         owners = {r.name: r.owner for r in svc.store.campaigns(states=["queued"])}
         order = [n for n in svc.queue.order() if user.may_see(owners.get(n))]
         return {"slots": svc.queue.slots(), "running": len(svc.queue.running()), "order": order}
 
-    @router.get("/campaigns/{name}/cells")
+    @router.get("/campaigns/{name}/cells", response_model=CampaignCells)
     def cells(name: str, svc: Svc, user: Auth) -> dict[str, Any]:
         svc.campaign(name, user)
         return campaign_cells(svc, name)
@@ -139,7 +140,7 @@ def api_router() -> APIRouter:
         svc.campaign(name, user)
         return campaign_facets(svc, name)
 
-    @router.get("/campaigns/{name}/training")
+    @router.get("/campaigns/{name}/training", response_model=CampaignTraining)
     def training(
         name: str, svc: Svc, user: Auth,
         points: Annotated[int, Query(ge=2, le=MAX_POINTS)] = 500,
@@ -147,7 +148,7 @@ def api_router() -> APIRouter:
         svc.campaign(name, user)
         return {"campaign": name, "jobs": training_jobs(svc.store, name, points)}
 
-    @router.get("/stations")
+    @router.get("/stations", response_model=StationList)
     async def station_list(svc: Svc, user: Auth) -> dict[str, Any]:
         visible = [r for r in svc.store.campaigns() if user.may_see(r.owner) and r.state not in ENDED]
         # stations_overview waits on Ray actors (seconds at worst): not on the event loop.
