@@ -70,7 +70,7 @@ from orchestrator.store.sqlite import Store
 from results.errors import ResultsError
 from workers.errors import WorkerError
 
-# What the web view and older callers import from here.
+# Importable from here as before the routes moved out (tests and scripts use them).
 __all__ = ["ENDED", "MAX_BODY_BYTES", "MAX_TRIALS", "Auth", "Service", "Svc", "create_app",
            "serve_forever", "warn_if_exposed"]  # fmt: skip
 
