@@ -188,8 +188,8 @@ def known_query_only(request: Request) -> None:
     filtered; an app-wide dependency, so that every route, the web view's too, says so.
     """
     route = request.scope.get("route")
-    if not isinstance(route, APIRoute):
-        return
+    if not isinstance(route, APIRoute) or not route.include_in_schema:
+        return  # the web pages hold no data and take nothing: a stray ?utm=... still loads them
     known = _query_names(route)
     for name in request.query_params:
         if name not in known:

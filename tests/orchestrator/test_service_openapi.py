@@ -188,6 +188,8 @@ def test_an_unknown_query_parameter_is_refused_with_a_did_you_mean(served: str) 
     r = httpx.get(f"{served}/campaigns/{CAMPAIGN}/trials", params={"sucess": "false"}, headers=auth)
     assert r.status_code == 422
     assert r.json() == {"detail": "unknown query parameter 'sucess': did you mean 'success'?"}
+    page = httpx.get(f"{served}/", params={"utm_source": "mail"})  # the pages take none, need none
+    assert page.status_code == 200 and page.headers["content-type"].startswith("text/html")
 
 
 def test_a_wrong_method_is_405_naming_every_method_of_the_path(served: str) -> None:
