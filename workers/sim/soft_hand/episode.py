@@ -36,8 +36,10 @@ EPISODE_DEFAULTS: Mapping[str, float] = {
     "imu_rate_hz": 60.0, "imu_noise_g": 0.003, "imu_lpf_hz": 45.0, "speed_min": 0.18, "speed_max": 0.3,
     "approach_m": 0.06, "press_m": 0.015, "reaction_s": 0.15, "watch_s": 3.0, "wrist_speed": 0.12, "roll_speed": 1.5,
     "close_s": 0.7, "release_delay_s": 0.8, "hold_s": 15.0, "hit_force_n": 4.0, "hit_s": 0.015,
-    "after_hit_s": 1.5, "yaw_jitter_deg": 20.0,
+    "after_hit_s": 1.5, "yaw_jitter_deg": 20.0, "person_push_n": 4.0, "person_damping": 60.0,
+    "person_yield_speed": 0.5,
 }
+"""``person_*``: the giver's arm while they hold the object (see :meth:`Episode.yield_to_hand`)."""
 
 
 @dataclass(slots=True)
@@ -115,6 +117,9 @@ class Episode:
         self.holder_t0 = 0.0
         # The person stops this long after the object first touches the hand (None: never).
         self.stop_after_touch_s: float | None = None
+        # Whether the holder is a person's arm that gives way to the hand (handovers), or a
+        # pole / Velcro that does not (demonstrations, table grasps).
+        self.person_yields = False
 
     # ------------------------------------------------------------------ set-up
 
@@ -163,6 +168,8 @@ class Episode:
             dist = float(np.linalg.norm(b - a))
             s = min(1.0, (d.time - self.holder_t0) * speed / dist) if dist > 0 else 1.0
             self._set_holder(a + (b - a) * s)
+        if self.person_yields and d.eq_active[0]:
+            self.yield_to_hand()
         d.ctrl[self.scene.synergy] = self.closure * self.scene.synergy_max
         d.ctrl[self.scene.wrist_actuators] = self.wrist_target
         self.mj.mj_step(self.model, d)
@@ -182,6 +189,49 @@ class Episode:
             if (c.geom1 == og and c.geom2 in hand) or (c.geom2 == og and c.geom1 in hand):
                 return True
         return False
+
+    def hand_force_on_object(self) -> np.ndarray:
+        """Net force (N, world) the hand's contacts apply to the object."""
+        d = self.data
+        og, hand = self.scene.object_geom, self.scene.hand_geoms
+        f = np.zeros(6)
+        total = np.zeros(3)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if c.geom2 == og and c.geom1 in hand:
+                sign = 1.0  # MuJoCo's contact force acts on geom2 along the frame's normal
+            elif c.geom1 == og and c.geom2 in hand:
+                sign = -1.0
+            else:
+                continue
+            self.mj.mj_contactForce(self.model, d, i, f)
+            total += sign * (c.frame.reshape(3, 3).T @ f[:3])
+        return total
+
+    def yield_to_hand(self) -> None:
+        """The giver's arm: it pushes the object onto the hand with a few newtons, no more.
+
+        A person handing something over presses it lightly onto the receiver's hand and
+        gives way when the hand pushes back or pulls it (human-to-human handovers load
+        the receiver with a few N, Mason & MacKenzie 2005, Exp Brain Res 163:443).
+        The holder (the person's hand) is a position the weld pulls the object to; left
+        alone, MuJoCo's weld against the wrist servo is tens of kN/m stiff and pressed
+        objects onto the palm with 50-350 N. So, as an admittance: when the hand's force
+        on the object exceeds ``person_push_n``, the holder moves along that force at
+        (excess / ``person_damping``), at most ``person_yield_speed``. Below it the
+        person holds still: they neither follow the hand nor aim at its palm.
+        """
+        force = self.hand_force_on_object()
+        mag = float(np.linalg.norm(force))
+        excess = mag - self.cfg["person_push_n"]
+        if excess <= 0.0:
+            return
+        speed = min(self.cfg["person_yield_speed"], excess / self.cfg["person_damping"])
+        step = force / mag * speed * float(self.model.opt.timestep)
+        self._set_holder(self.data.mocap_pos[self.scene.holder_mocap] + step)
+        if self.holder_path is not None:
+            a, b, v = self.holder_path
+            self.holder_path = (a + step, b + step, v)
 
     def run_for(self, seconds: float) -> None:
         end = self.data.time + seconds
@@ -311,6 +361,7 @@ def run_handover(scene: SoftHandScene, zone: Zone, policy: Any, rng: np.random.G
     cfg = ep.cfg
     yaw = 90.0 + float(rng.uniform(-cfg["yaw_jitter_deg"], cfg["yaw_jitter_deg"]))
     start, end = ep.place(yaw)
+    ep.person_yields = True
     ep.run_for(0.2)  # the sensors settle at the start posture
     # The person moves on for their reaction time after the touch, then holds still.
     speed = float(rng.uniform(cfg["speed_min"], cfg["speed_max"]))
