@@ -13,11 +13,11 @@ objects: [cell_phone, pen, wrench, table_tennis_ball, tennis_ball]
 policies:
   primitives:
     type: touch-primitives-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 60.0}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 42.0}
     train: {demonstrations: 39, objects: [tennis_ball]}
   close_in_place:
     type: touch-close-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 60.0}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 42.0}
 
 blocks:
   - name: handover

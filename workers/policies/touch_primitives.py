@@ -11,10 +11,10 @@ nearest-template match, not a learned classifier.
 
 At a trial the policy watches the IMU stream (its observations: raw readings and
 the fingertip-to-reference calibration, never the simulator), detects a contact
-(0.5 g spike and rebound), rejects it as a bump when the finger turning the
-fastest at the spike is flexing faster than ``reject_dps`` (15 deg/s: pushed from
-above; the paper's gyro rule, see workers.sim.soft_hand.imu), and otherwise answers the primitive whose profile correlates best
-with the window. ``touch-close-v1`` is the no-primitive baseline: the same
+(0.5 g spike and rebound), rejects it as a bump when the four fingers' mean
+flexion rate at the spike exceeds ``reject_dps`` (the paper's 15 deg/s by default:
+pushed from above; its gyro rule, see workers.sim.soft_hand.imu), and otherwise
+answers the primitive whose profile correlates best with the window. ``touch-close-v1`` is the no-primitive baseline: the same
 detection and rejection, then the hand closes in place.
 """
 

@@ -131,8 +131,8 @@ def correlation(a: np.ndarray, b: np.ndarray, max_lag: int = 3) -> float:
 class Contact:
     """A detected contact: its sample index, the window vector, and the bump evidence.
 
-    ``flexion_rate_dps`` is the flexion rate, around the spike, of the finger (not the
-    thumb) turning the fastest: positive (flexing) when it was pushed from above.
+    ``flexion_rate_dps`` is the mean flexion rate of the four fingers (not the thumb),
+    its largest value around the spike: positive (flexing) when they were pushed from above.
     """
 
     index: int
@@ -180,17 +180,22 @@ class ContactDetector:
         win = np.array(self.filtered[c - self.pre : c - self.pre + self.window])
         mags = np.linalg.norm(self.filtered[c], axis=1)
         imu = int(np.argmax(mags))
-        # The bump evidence (the paper's gyro rule, read on one fingertip): around the spike
-        # (a sample on each side: the chip's filter delays the gyro), the flexion rate of
-        # the finger that turned the fastest. The thumb is left out: on its longer,
-        # heavier chain it swings with every jolt of the wrist, whichever way the touch
-        # came (measured: with the thumb, or with the IMU that read the spike, taps from
-        # above were rejected 0/13 and 5/13 times; this way 13/13, with 10 of 39 real
-        # handovers also read above the paper's 15 deg/s: the campaigns use 60).
+        # The bump evidence (the paper's gyro rule: a positive flexion reading above a
+        # threshold): around the spike (a sample on each side: the chip's filter delays the
+        # gyro), the largest mean flexion rate of the four fingers. A tool pressed on the
+        # back of the fingers flexes them together; an object pushed from below or the side
+        # extends or blocks the finger it touches while its neighbours swing either way
+        # with the jolt. Reading one finger mistook those swings for taps: the fastest
+        # finger read +140..+334 deg/s in 5 of 50 handovers (wide bottle and mug tops
+        # across several fingertips, a ball at D7), so they were rejected as bumps.
+        # Measured on the simulated hand (50 handovers of 5 objects at 10 zones, 16
+        # detected wrench and bottle taps): the mean reads at most 38 deg/s in a handover
+        # and 47-132 in a tap. The thumb is left out: on its longer, heavier chain it
+        # swings with every jolt of the wrist, whichever way the touch came.
         flex = np.array(self.flex[max(0, c - 1) : c + 2])[:, 1:]
-        row, col = np.unravel_index(int(np.argmax(np.abs(flex))), flex.shape)
+        flexion = float(np.max(flex.mean(axis=1)))
         self.reset()
-        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu, float(flex[row, col]))
+        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu, flexion)
 
     def reset(self) -> None:
         """Forget the pending contact (the stream goes on)."""
