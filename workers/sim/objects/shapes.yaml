@@ -52,22 +52,25 @@ objects:
   can:
     family: shape
     shape: cylinder
-    size_m: [0.033, 0.061]             # 330 ml drinks can, 66 x 122 mm
-    mass_kg: 0.35                      # full can
+    size_m: [0.033, 0.0575]
+    mass_kg: 0.345
     friction: 0.4                      # painted aluminium
     stiffness_n_per_m: 40000
     modulus_pa: 5.0e7
     rgba: [0.75, 0.75, 0.8, 1]
     description: drinks can, upright (seed 002 Table 2; seed 004 Table I (U))
-    sources: [standard 330 ml can dimensions]
+    sources:
+      - "Ball / Crown standard 330 ml beverage can: 66 mm body diameter, 115 mm tall"
+      - "mass: 330 ml of drink (~0.33 kg) plus a ~13 g aluminium can (estimate)"
   coin:
     family: shape
     shape: cylinder
-    size_m: [0.0125, 0.001]            # 25 mm coin, 2 mm thick, flat on the table
-    mass_kg: 0.0075
+    size_m: [0.012875, 0.0011]
+    mass_kg: 0.0085
     friction: 0.35
     stiffness_n_per_m: 100000
     modulus_pa: 1.0e11
     rgba: [0.8, 0.65, 0.3, 1]
     description: coin lying flat (seed 002 Table 2); hard to pick up by design
-    sources: [typical 25 mm coin]
+    sources:
+      - "ECB euro coin specifications, 2 euro: 25.75 mm diameter, 2.20 mm thick, 8.50 g"
