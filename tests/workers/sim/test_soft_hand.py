@@ -175,3 +175,38 @@ def test_a_table_grasp_moves_the_hand_until_the_touch_triggers_it() -> None:
     assert rec.decided_at_s > rec.contact_at_s + 0.3  # at least the window's 20 samples after a touch
     with pytest.raises(Exception, match="unknown table trajectory"):
         run_table(SoftHandScene(get_object("tennis_ball")), "diagonal", 0.1, policy, np.random.default_rng(0))
+
+
+def test_one_finger_swinging_up_is_not_a_tap_from_above() -> None:
+    """The bump rule reads the four fingers together: a jolted neighbour flexing alone is a handover."""
+    spike = np.zeros((5, 3))
+    spike[2] = (0.0, 0.0, 1.0)
+    for rates, bump in (((0.0, 50.0, 50.0, 50.0, 50.0), True), ((0.0, -150.0, -120.0, -80.0, 220.0), False)):
+        det = ContactDetector()
+        found = []
+        for k in range(40):
+            s = _sample(k / 60, spike if k == 20 else None)
+            if 19 <= k <= 21:
+                s.gyro[:5, 1] = rates
+            contact = det.push(s)
+            if contact is not None:
+                found.append(contact)
+        assert len(found) == 1
+        assert (found[0].flexion_rate_dps > 42.0) is bump
+
+
+def test_the_giver_presses_a_heavy_bottle_onto_the_palm_with_a_few_newtons() -> None:
+    """The person's arm yields: a 0.5 kg bottle pushed up into the hand, not tens of newtons of weld."""
+    from workers.sim.catalog import get_object
+    from workers.sim.soft_hand.episode import Episode
+    from workers.sim.soft_hand.scene import SoftHandScene
+
+    ep = Episode(SoftHandScene(get_object("bottle")), ZONES["D1"], np.random.default_rng(7))
+    start, end = ep.place(90.0)
+    ep.person_yields = True
+    direction = (end - start) / np.linalg.norm(end - start)
+    ep.stop_after_touch_s = ep.cfg["reaction_s"]
+    ep.move_holder(start, start + direction * 0.16, 0.25)
+    ep.run_for(0.9)
+    assert ep.rec.contact_at_s is not None  # it reached the hand
+    assert ep.grip_force() < 3.0 * ep.cfg["person_push_n"]  # the weld alone pressed 136 N here
