@@ -5,7 +5,8 @@ Timeline of a handover (the paper's Sec. IV-B):
 1. the person brings the object along the zone's approach direction, at a
    hand-over speed, feels it touch the hand, stops after their reaction time
    or once they pressed ``press_m`` (1.5 cm) into the compliant fingers, whichever
-   comes first, and holds it there;
+   comes first, and holds it there, an arm that gives way when the hand pushes or pulls
+   the object with more than ``person_push_n`` (4 N; see :meth:`Episode.yield_to_hand`);
 2. the policy watches the 60 Hz IMU stream; once it decides (a contact, its
    window, a primitive) it is deaf: the wrist moves to the primitive's pose
    (straight Cartesian interpolation), then the synergy closes the hand;
@@ -213,7 +214,7 @@ class Episode:
 
         A person handing something over presses it lightly onto the receiver's hand and
         gives way when the hand pushes back or pulls it (human-to-human handovers load
-        the receiver with a few N, Mason & MacKenzie 2005, Exp Brain Res 163:443).
+        the receiver with a few N, Mason & MacKenzie 2005, "Grip forces when passing an object to a partner", Exp Brain Res).
         The holder (the person's hand) is a position the weld pulls the object to; left
         alone, MuJoCo's weld against the wrist servo is tens of kN/m stiff and pressed
         objects onto the palm with 50-350 N. So, as an admittance: when the hand's force
