@@ -7,6 +7,9 @@
 # typical of. The paper names the objects but gives no sizes or models, so a
 # campaign about one particular tool should override them. Long objects lie along x.
 # Rigid ones do not bruise (bruise_threshold_pa omitted); the teddy bear is soft.
+# Caveat: the standards' and manufacturers' figures were written down on 2026-12-20 on a
+# machine without network access, from the documents as remembered; they were not
+# re-checked against the documents themselves (do that before publishing a result on them).
 objects:
   screwdriver:            # (A); also seed 002 Table 2
     family: tool
