@@ -12,9 +12,9 @@
 # The 13 primitives are extracted from a simulated person grasping a tennis ball on a
 # pole from 13 directions, three times each (39 demonstrations, Sec. III-A), through
 # the SoftHand handle (workers/sim/soft_hand/demonstrations.py).
-# The paper's published numbers: campaigns/reference/seed004_table2.yaml; compare with
+# The paper's published numbers: campaigns/reference/seed004_touch_primitives.yaml; compare with
 #   graspcamp table seed004_touch_primitives --rows contact --cols object --where block=handover \
-#     --reference campaigns/reference/seed004_table2.yaml
+#     --reference campaigns/reference/seed004_touch_primitives.yaml
 # Cost, projected from measured runs (2026-12-16, the shared 2-core dev machine): a
 # handover is 2,300-10,300 physics steps (a held object is simulated through its 15 s
 # hold and the hit), 3.3-5.8k on average with primitives and 2.8-3.2k without; the
@@ -32,19 +32,19 @@ objects: [screwdriver, wrench, reel, battery_aa, pliers, plier, hammer, hotglue_
           pen, stapler, bottle, torch, computer_mouse, cell_phone, eraser, lighter,
           table_tennis_ball, human_hand, mug, can, teddy_bear, tennis_ball]
 
-# reject_dps: a contact is a bump (no grasp) when the fastest-turning finger flexes faster
-# than this at the spike. The paper's 15 deg/s is its hardware's; on the simulated hand's
-# light fingers, taps from above read 100-200 deg/s and 10 of 39 real handovers read
-# 14-37 deg/s (thumb and tip contacts), so the simulated campaigns use 60 (measured on
-# 13 taps and 39 handovers, see workers/sim/soft_hand/imu.py).
+# reject_dps: a contact is a bump (no grasp) when the four fingers' mean flexion rate
+# around the spike exceeds this. The paper's 15 deg/s is its hardware's; on the simulated
+# hand a handover reads at most 38 deg/s and a wrench or bottle tap from above 47-132
+# (50 handovers, 16 taps, see workers/sim/soft_hand/imu.py), so the simulated campaigns
+# use 42, between the two.
 policies:
   primitives:
     type: touch-primitives-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 60.0}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 42.0}
     train: {demonstrations: 39, objects: [tennis_ball]}
   close_in_place:
     type: touch-close-v1
-    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 60.0}
+    params: {contact_threshold_g: 0.5, window_samples: 30, reject_dps: 42.0}
 
 blocks:
   - name: handover

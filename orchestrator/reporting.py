@@ -20,18 +20,28 @@ if TYPE_CHECKING:
     from results.compare import ComparisonSpec
     from results.learning import TrainingRun
     from results.records import TrialRecord
+    from results.reference_file import Reference
     from results.report import AnalysisPlan, Report
 
 # write_campaign_reports' keys: the three forms, then one per plot (file name without .png).
 REPORT_FILES = {"md": "report.md", "html": "report.html", "json": "report.json"}
 
 
-def comparisons_from_analysis(analysis: Any) -> tuple[ComparisonSpec, ...]:
+def comparisons_from_analysis(analysis: Any, spec: Any = None) -> tuple[ComparisonSpec, ...]:
     """The spec's ``analysis.comparisons`` (orchestrator.campaign.spec.Comparison) as results' specs.
 
-    A comparison's ``blocks`` restricts both sides to those blocks.
+    A comparison's ``blocks`` restricts both sides to those blocks. With the whole ``spec``,
+    a side naming a swept policy or some of its variants pools those variants' trials
+    (``orchestrator.campaign.sweeps.selections``); one variant is just its own trials.
     """
+    from orchestrator.campaign.sweeps import selections
     from results.compare import ComparisonSpec
+
+    chosen = selections(spec) if spec is not None else {}
+
+    def members(name: str) -> tuple[str, ...] | None:
+        variants = chosen.get(name)
+        return tuple(variants) if variants and variants != [name] else None
 
     out = []
     for c in analysis.comparisons:
@@ -45,13 +55,15 @@ def comparisons_from_analysis(analysis: Any) -> tuple[ComparisonSpec, ...]:
                 metric=c.metric,
                 a_blocks=blocks,
                 b_blocks=blocks,
+                a_policies=members(c.a),
+                b_policies=members(c.b),
             )
         )
     return tuple(out)
 
 
-def spec_analysis(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None]:
-    """The stored spec's ``analysis`` section, or (None, why) when the campaign has none.
+def stored_spec(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None]:
+    """The campaign's stored spec, or (None, why) when the campaign has none.
 
     Imported campaigns have no spec; a spec that no longer validates (written for an older
     graspcamp) gives a note rather than no report at all.
@@ -61,7 +73,7 @@ def spec_analysis(spec_yaml: str, campaign: str) -> tuple[Any | None, str | None
     from orchestrator.campaign.spec import load_text
 
     try:
-        return load_text(spec_yaml, f"<spec of {campaign}>").analysis, None
+        return load_text(spec_yaml, f"<spec of {campaign}>"), None
     except GraspcampError as e:
         first = str(e).splitlines()[0] if str(e) else type(e).__name__
         return (
@@ -91,7 +103,8 @@ def campaign_plan(
     from results.report import AnalysisPlan
 
     record = store.campaign(campaign)
-    analysis, why = spec_analysis(record.spec_yaml, campaign)
+    spec, why = stored_spec(record.spec_yaml, campaign)
+    analysis = spec.analysis if spec is not None else None
     notes = [why] if why else []
     alpha = float(analysis.alpha) if analysis is not None else 0.05
     correction = "holm" if analysis is None or analysis.holm else "none"
@@ -104,7 +117,7 @@ def campaign_plan(
             "--pair-by applies to the comparisons given with --compare",
             hint="add --compare A:B, or set pair_by in the spec's analysis section",
         )
-    specs = comparisons_from_analysis(analysis) if analysis is not None else ()
+    specs = comparisons_from_analysis(analysis, spec) if analysis is not None else ()
     return AnalysisPlan(grouping, specs, alpha, correction, strict=False), notes
 
 
@@ -142,7 +155,7 @@ def build_campaign_report(
     return build_report(
         campaign, campaign_records(store, campaign), plan, notes=notes,
         training_runs=runs, provenance=campaign_provenance(store, campaign),
-        reference=published_reference(campaign), sections=seed_sections(store, campaign, runs),
+        reference=campaign_reference(campaign), sections=seed_sections(store, campaign, runs),
     )
 
 
@@ -158,11 +171,10 @@ def seed_sections(store: Store, campaign: str, runs: Sequence[TrainingRun]) -> l
 def rlmp_dcnn_summaries(store: Store, campaign: str, runs: Sequence[TrainingRun]) -> dict[str, Any]:
     """Policy name -> the DCNN evaluation inside its RLMP artifact (the held-out predictions)."""
     from orchestrator.store.artifacts import ArtifactStore
-    from orchestrator.store.layout import artifacts_dir
     from workers.errors import WorkerError
     from workers.policies.rlmp import read_meta
 
-    artifacts = ArtifactStore(artifacts_dir())
+    artifacts = ArtifactStore(store.layout.artifacts)
     out: dict[str, Any] = {}
     for run in runs:
         if run.state != "done" or not artifacts.has(run.job):
@@ -215,31 +227,34 @@ def training_runs(store: Store, campaign: str) -> list[TrainingRun]:
     return runs
 
 
-def write_tensorboard(store: Store, campaign: str, out_dir: Path) -> list[Path]:
-    """Event files of the campaign's rl jobs under ``out_dir/tensorboard`` (those still missing)."""
+def write_tensorboard(store: Store, campaign: str) -> list[Path]:
+    """Event files of the campaign's rl jobs that the run's sink did not write, beside the
+    ones it did (``store.layout.tensorboard_dir(campaign)``)."""
     from orchestrator.run.tensorboard_logs import write_missing
 
     written = []
+    directory = store.layout.tensorboard_dir(campaign)
     for run in training_runs(store, campaign):
-        path = write_missing(Path(out_dir) / "tensorboard", run.policy, run.job, list(run.points))
+        path = write_missing(directory, run.policy, run.job, list(run.points))
         if path is not None:
             written.append(path)
     return written
 
 
-PUBLISHED_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "published"
+REFERENCE_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "reference"
 
 
-def published_reference(campaign: str) -> dict[str, Any] | None:
-    """The published figures shipped for ``campaign``: the file of ``campaigns/published/``
-    whose ``campaigns`` list names it, if any (a reduced campaign shares its full one's)."""
-    from results.published import load_reference
+def campaign_reference(campaign: str) -> Reference | None:
+    """The paper's published numbers shipped for ``campaign``: the file of
+    ``campaigns/reference/`` whose ``campaigns`` list names it (a reduced campaign shares its
+    full one's), or None.
 
-    for path in sorted(PUBLISHED_DIR.glob("*.yaml")):
-        doc = load_reference(path)
-        if campaign in (doc.get("campaigns") or ()):
-            return doc
-    return None
+    Raises:
+        ResultsError: a shipped reference file does not load (file:line, field path).
+    """
+    from results.reference_file import reference_for
+
+    return reference_for(campaign, REFERENCE_DIR)
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:
@@ -270,7 +285,7 @@ def write_campaign_reports(store: Store, campaign: str, out_dir: Path) -> dict[s
 
     report = build_campaign_report(store, campaign)
     files = render_files(report)
-    write_tensorboard(store, campaign, Path(out_dir))
+    write_tensorboard(store, campaign)
     written = write_files(files, Path(out_dir))
     for stale in set(PLOT_TITLES) - set(files):
         # A plot the previous report had and this one has not (e.g. no transfer any more).

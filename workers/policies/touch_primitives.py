@@ -11,10 +11,10 @@ nearest-template match, not a learned classifier.
 
 At a trial the policy watches the IMU stream (its observations: raw readings and
 the fingertip-to-reference calibration, never the simulator), detects a contact
-(0.5 g spike and rebound), rejects it as a bump when the finger turning the
-fastest at the spike is flexing faster than ``reject_dps`` (15 deg/s: pushed from
-above; the paper's gyro rule, see workers.sim.soft_hand.imu), and otherwise answers the primitive whose profile correlates best
-with the window. ``touch-close-v1`` is the no-primitive baseline: the same
+(0.5 g spike and rebound), rejects it as a bump when the four fingers' mean
+flexion rate at the spike exceeds ``reject_dps`` (the paper's 15 deg/s by default:
+pushed from above; its gyro rule, see workers.sim.soft_hand.imu), and otherwise
+answers the primitive whose profile correlates best with the window. ``touch-close-v1`` is the no-primitive baseline: the same
 detection and rejection, then the hand closes in place.
 """
 
@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from workers.errors import WorkerError
+from workers.errors import WorkerError, did_you_mean
 
 PARAMS = {"contact_threshold_g": 0.5, "window_samples": 30, "reject_dps": 15.0}
 SCENE = "soft_handover"
@@ -36,12 +36,8 @@ SCENE = "soft_handover"
 def _params(params: Mapping[str, Any]) -> dict[str, float]:
     unknown = sorted(set(params) - set(PARAMS))
     if unknown:
-        import difflib
-
-        close = difflib.get_close_matches(unknown[0], list(PARAMS), n=1)
         raise WorkerError(
-            f"touch primitives: unknown parameter(s) {unknown}",
-            hint=f"did you mean {close[0]!r}?" if close else "known: " + ", ".join(PARAMS),
+            f"touch primitives: unknown parameter(s) {unknown}", hint=did_you_mean(unknown[0], PARAMS)
         )
     out = {**PARAMS, **params}
     if int(out["window_samples"]) != 30:
