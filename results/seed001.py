@@ -105,7 +105,7 @@ def fig8_plot(runs: Sequence[TrainingRun]) -> bytes | None:
                     color=qualitative(i), label=f"{r.policy}")
         ax.set_title(alg, fontsize=10)
         ax.set_xlabel("epoch")
-        ax.set_ylabel("mean Q-value over states, actions and objects")
+        ax.set_ylabel("mean Q (all states, actions, objects)", fontsize=8)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, frameon=False)
     return png_bytes(fig)
