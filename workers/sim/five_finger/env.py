@@ -11,10 +11,14 @@ Action: the 16 actuator position targets, scaled to [-1, 1] over each actuator's
 control range (the paper sets the actuator positions directly).
 
 Reward (the paper's, Sec. 2): with ``D_op`` the distance from the palm's grasp
-centre to the object and ``D_ot`` the object's height above its resting height,
-``r = -0.1 * D_op`` while ``D_op >= epsilon`` (reaching), ``r = D_ot`` once closer
-(grasping). Units are metres: epsilon defaults to 0.07 m, two radii of the 3.5 cm
-catalog sphere, as the paper's 0.15 was about two radii of its sphere.
+centre to the object and ``D_ot`` "the height of the object from the table" (its
+centre's height above the table top), ``r = -0.1 * D_op`` while ``D_op >= epsilon``
+(reaching), ``r = D_ot`` once closer (grasping). Units are metres: epsilon defaults
+to 0.07 m, two radii of the 3.5 cm catalog sphere, as the paper's 0.15 was about two
+radii of its sphere. Read literally, ``D_ot`` is positive as soon as the hand is
+close ("a positive value signifies that the hand has reached the object"), so
+reaching pays at once; ``reward_height="rest"`` measures it from the object's
+resting height instead (zero until lifted), a much weaker reaching signal.
 
 Episodes last ``episode_steps`` (500) control steps of ``frame_skip`` physics
 steps; they are truncated, never terminated (a physics failure terminates with
@@ -80,6 +84,7 @@ class HandGraspEnv(gym.Env[np.ndarray, np.ndarray]):
         timestep: float = 0.004,
         reward_epsilon_m: float = 0.07,
         lift_height_m: float = 0.05,
+        reward_height: str = "table",
         randomization: Mapping[str, Any] | None = None,
         hand_options: HandOptions | None = None,
         render_mode: str | None = None,
@@ -104,6 +109,10 @@ class HandGraspEnv(gym.Env[np.ndarray, np.ndarray]):
         self.frame_skip = int(frame_skip)
         self.reward_epsilon_m = float(reward_epsilon_m)
         self.lift_height_m = float(lift_height_m)
+        if reward_height not in ("table", "rest"):
+            raise WorkerError(f"HandGraspEnv: reward_height {reward_height!r} is not 'table' or 'rest'",
+                              hint="'table': D_ot from the table top (the paper); 'rest': from the resting height")
+        self.reward_height = reward_height
         self.randomization = Randomization.from_mapping({**DEFAULT_RANDOMIZATION, **(randomization or {})})
         self.render_mode = render_mode
         self._render_size = render_size
@@ -236,6 +245,8 @@ class HandGraspEnv(gym.Env[np.ndarray, np.ndarray]):
             return self._observe(), 0.0, True, False, info
         d_op = self.palm_object_distance_m
         d_ot = self.object_height_m
+        if self.reward_height == "table":
+            d_ot += self.scene.rest_z  # the table top is z = 0: the centre's height above it
         reward = -0.1 * d_op if d_op >= self.reward_epsilon_m else d_ot
         truncated = self._steps >= self.episode_steps
         info["d_op"], info["d_ot"] = d_op, d_ot

@@ -88,7 +88,29 @@ def test_reward_reaches_then_lifts_and_a_scripted_grasp_succeeds() -> None:
             rewards.append(r)
     assert trunc and not term
     assert info["is_success"] is True
-    assert rewards[-1] == pytest.approx(env.object_height_m) and rewards[-1] > 0.1  # close: D_ot
+    # Close: D_ot, the object's height from the table (its centre above the table top).
+    assert rewards[-1] == pytest.approx(env.object_height_m + env.scene.rest_z) and rewards[-1] > 0.1
+    # Reaching pays at once: within epsilon, before any lift, D_ot is about the resting height.
+    reached = [r for r in rewards[:150] if r > 0]
+    assert reached and max(reached) == pytest.approx(env.scene.rest_z, abs=0.01)
+
+
+def test_reward_height_rest_measures_d_ot_from_the_resting_height() -> None:
+    """The same scripted reach in both readings: inside epsilon they differ by the rest height."""
+    envs = [HandGraspEnv(episode_steps=200, reward_height=h, randomization={"pose_jitter_m": 0.0})
+            for h in ("table", "rest")]
+    inside = 0
+    for env in envs:
+        env.reset(seed=0)
+    for step in range(100):
+        targets = {"thumb_abd": 0.3} if step < 25 else {"thumb_abd": 0.3, "arm_x": 0.07, "arm_z": -0.15}
+        (_, r_table, *_, info), (_, r_rest, *_) = (env.step(_action(env, **targets)) for env in envs)
+        if info["d_op"] < envs[0].reward_epsilon_m:
+            inside += 1
+            assert r_table - r_rest == pytest.approx(envs[0].scene.rest_z)
+        else:
+            assert r_table == r_rest
+    assert inside > 10
 
 
 def test_random_actions_do_not_lift_the_sphere() -> None:
