@@ -18,7 +18,11 @@ trials from the store and keeps a bounded window of Ray tasks in flight:
   ready; an interrupted station trial is re-queued without counting an attempt;
 - a worker that dies is Ray's business (``max_retries``); when Ray gives up the
   batch is split and retried trial by trial, so one crashing trial cannot take
-  its batch-mates down with it; application errors are retried per ``retries``.
+  its batch-mates down with it; application errors are retried per ``retries``;
+- a node that Ray declares dead (a cut link, a crashed machine) is the
+  scheduler's: the trials in flight there are re-queued, no attempt counted, and
+  run again exactly once (``orchestrator.run.node_loss``); so is a task that
+  fails with ``NodeDiedError``.
 
 Stopping: ``stop.is_set()`` (first Ctrl-C, or a ``threading.Event``) stops
 submitting and waits for the trials in flight; ``stop.immediate`` (second
@@ -29,6 +33,7 @@ trial is pending or done, never both. ``graspcamp cancel`` (campaign state
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import math
 import os
@@ -43,6 +48,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 from orchestrator.errors import GraspcampError
 from orchestrator.run.cluster import connect_ray, remote_functions
+from orchestrator.run.node_loss import NodeLoss
 from orchestrator.run.progress import RateMeter, snapshot
 from orchestrator.run.recording import persist_logs, remove_stale_temp_files
 from orchestrator.run.rl_jobs import RLJobs
@@ -65,6 +71,7 @@ POLL_S = 0.5
 HEARTBEAT_S = 5.0
 STATION_GONE_S = 10.0  # a station resource missing this long: its in-flight trial is lost
 RAY_MAX_RETRIES = 3  # system failures only (dead worker or node)
+MAX_NODE_LOSSES = 3  # a trial whose node dies under it this often errors (it may be the cause)
 
 
 class StopLike(Protocol):
@@ -211,6 +218,8 @@ class _CampaignRun:
         self.alone: deque[PendingTrial] = deque()  # survivors of a failed batch, one per task
         self.stations: dict[str, deque[PendingTrial]] = {}
         self.gate = StationGate(self.ray)
+        self.node_loss = NodeLoss(self.ray)
+        self.losses: dict[str, int] = {}  # trial key -> nodes that died under it
         self.specs: dict[str, PendingTrial] = {}
         self.training = TrainingGraph(ray, store, name, self.artifacts, retries=self.retries)
         self.rl = RLJobs(ray, store, self.artifacts, name)
@@ -332,6 +341,7 @@ class _CampaignRun:
             if record is None or record.state == "cancelled":
                 self.cancelled = True
             self._refresh_cpus()
+            self._requeue_tasks_of_dead_nodes()
             if self.rl.waiting:  # a node with the missing resource may have joined
                 self._submit_ready_jobs()
         if now - self._last["beat"] >= HEARTBEAT_S:
@@ -367,10 +377,42 @@ class _CampaignRun:
                 continue
             self.ray.cancel(ref, force=True)
             del self.inflight[ref]
+            self.node_loss.forget(ref)
             reason = f"station {task.station}: its node left the cluster mid-trial"
             self.gate.lost(task.station, reason)
             self.results += [TrialResult(s.key, "interrupted", error=reason) for s in task.specs]
             self.store.add_event(self.name, "station_lost", reason)
+
+    def _requeue_tasks_of_dead_nodes(self) -> None:
+        """Trials in flight on a node Ray just declared dead run again (see ``node_loss``)."""
+        dead = self.node_loss.newly_dead()
+        if not dead:
+            return
+        self.gate.nodes_died()
+        trial_refs = [ref for ref, task in self.inflight.items() if task.kind == "trials"]
+        where = ", ".join(sorted(self.node_loss.dead[n] or n[:12] for n in dead))
+        for ref in self.node_loss.started_on(trial_refs, dead):
+            task = self.inflight.pop(ref)
+            with contextlib.suppress(Exception):  # its worker is out of reach: best effort
+                self.ray.cancel(ref, force=True)
+            self.node_loss.forget(ref)
+            self._interrupt(task, f"its node {where} was declared dead mid-trial")
+            self.store.add_event(
+                self.name, "node_lost", f"{len(task.specs)} trial(s) in flight on {where} re-queued"
+            )
+
+    def _interrupt(self, task: _Task, reason: str) -> None:
+        """Re-queue a task's trials without counting an attempt (a node's loss, not theirs)."""
+        from workers.trial import TrialResult
+
+        if task.station:
+            self.gate.lost(task.station, reason)
+        for s in task.specs:
+            self.losses[s.key] = self.losses.get(s.key, 0) + 1
+            if self.losses[s.key] > MAX_NODE_LOSSES:
+                self.results.append(self._synthetic_error(s, f"{MAX_NODE_LOSSES + 1} nodes lost under it: {reason}"))
+            else:
+                self.results.append(TrialResult(s.key, "interrupted", error=reason))
 
     def _window(self) -> int:
         return max(2, math.ceil(2 * self.cpus))
@@ -443,6 +485,8 @@ class _CampaignRun:
 
     def _collect(self, ref: Any) -> None:
         task = self.inflight.pop(ref)
+        if task.kind == "trials":
+            self.node_loss.forget(ref)
         try:
             value = self.ray.get(ref)
         except Exception as e:  # the task itself failed: dead worker beyond retries, lost node
@@ -486,6 +530,11 @@ class _CampaignRun:
         self.store.add_event(
             self.name, "task_failed", f"{type(error).__name__} on a batch of {len(task.specs)}",
         )
+        from ray.exceptions import NodeDiedError
+
+        if isinstance(error, NodeDiedError):  # the node went, not the trial's fault: run it again
+            self._interrupt(task, f"its node died: {error}")
+            return
         if len(task.specs) > 1:  # isolate the culprit: rerun each trial in its own task
             self.alone.extend(task.specs)
             self.store.requeue([s.key for s in task.specs])
@@ -497,6 +546,8 @@ class _CampaignRun:
         keys = []
         for ref, task in self.inflight.items():
             self.ray.cancel(ref, force=True)
+            if task.kind == "trials":
+                self.node_loss.forget(ref)
             keys += [s.key for s in task.specs]
             if task.job is not None:
                 self.training.abandoned(task.job)
@@ -523,7 +574,9 @@ class _CampaignRun:
         with self.store.transaction():
             # a trial dispatched and finished within one group goes straight to done
             self.store.mark_running([k for k in dispatched if k not in finished])
-            self.recorded += self.store.record_results(recorded, retries=self.retries)
+            changed = self.store.record_results(recorded, retries=self.retries)
+            # an interrupted trial went back to pending: re-queued, not a result
+            self.recorded += changed - sum(1 for r in results if r.status == "interrupted")
             self.recorded += self.store.record_results(recorded_final, retries=0)
         retry = [r.key for r in results if r.status != "done"]
         if retry and not self.cancelled:

@@ -2,7 +2,9 @@
 
 A station trial is held while no live Ray node offers the station's resource,
 or while ``workers.stations.station_ready(name)`` says the station is not ready
-(operator absent, station unhealthy). A station that lost a trial is unhealthy
+(operator absent, station unhealthy). A station whose node Ray declared dead (a
+cut link, a crashed machine) is *unreachable*, and the reason says so and names
+the node; its trials stay pending until a node offers the station again. A station that lost a trial is unhealthy
 until ``station_ready`` says ok again. Checks are throttled: they may talk to
 the station.
 """
@@ -45,6 +47,7 @@ class StationGate:
         self.ray = ray
         self._checked: dict[str, tuple[float, bool, str]] = {}
         self._unhealthy: dict[str, str] = {}
+        self._homes: dict[str, tuple[str, str]] = {}  # station -> (node id, address) offering it
         self._note: str | None = None
         self._station_ready = _load_station_ready()
 
@@ -67,7 +70,15 @@ class StationGate:
             offered = self.ray.cluster_resources().get(station_resource(station), 0)
         except Exception as e:  # GCS unreachable for a moment: hold, say why
             return False, f"cannot query the cluster: {e}"
-        if not offered:
+        if offered:
+            self._remember_node(station)
+        else:
+            lost = self._dead_node_of(station)
+            if lost is not None:
+                return False, (
+                    f"unreachable: its node {lost} was declared dead (link or machine down); "
+                    "its trials wait for the node to rejoin"
+                )
             return False, (
                 f"no worker node offers it; run `graspcamp worker start --head HOST:PORT "
                 f"--station {station}` on the station's machine"
@@ -79,6 +90,34 @@ class StationGate:
         except Exception as e:  # a broken driver check holds the station rather than crashing the run
             log.warning("station_ready(%s) failed", station, exc_info=True)
             return False, f"readiness check failed: {type(e).__name__}: {e}"
+
+    def _remember_node(self, station: str) -> None:
+        """Note which node offers ``station`` (a dead node's entry in Ray lists no resources)."""
+        resource = station_resource(station)
+        try:
+            nodes = self.ray.nodes()
+        except Exception:  # GCS unreachable for a moment: look again at the next check
+            return
+        for n in nodes:
+            if n.get("Alive") and resource in (n.get("Resources") or {}):
+                self._homes[station] = (n["NodeID"], str(n.get("NodeManagerAddress") or n["NodeID"][:12]))
+
+    def _dead_node_of(self, station: str) -> str | None:
+        """The address of the node that offered ``station`` if Ray declared it dead, else None."""
+        home = self._homes.get(station)
+        if home is None:
+            return None
+        try:
+            nodes = self.ray.nodes()
+        except Exception:  # GCS unreachable for a moment: no claim either way
+            return None
+        if any(n["NodeID"] == home[0] and n.get("Alive") for n in nodes):
+            return None
+        return home[1]
+
+    def nodes_died(self) -> None:
+        """A node just died: look at every station afresh at the next ``ready``."""
+        self._checked.clear()
 
     def lost(self, station: str, reason: str) -> None:
         """A trial was interrupted: the station is unhealthy until ``station_ready`` says ok."""

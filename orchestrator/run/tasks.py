@@ -29,6 +29,7 @@ def run_batch(
 
     from workers.trial import TrialSpec, run_trials
 
+    _note_started()
     specs = [TrialSpec.from_dict(json.loads(s)) for s in spec_jsons]
     results = run_trials(specs, dict(zip(artifact_keys, artifacts, strict=True)))
     node = _ray_node()
@@ -36,6 +37,29 @@ def run_batch(
         for r in results:
             r.node = f"{r.node}@{node}"
     return pickle.dumps(results, protocol=pickle.HIGHEST_PROTOCOL)
+
+
+STARTED_NAMESPACE = "graspcamp"
+STARTED_PREFIX = "started:"
+
+
+def _note_started() -> None:
+    """Tell the scheduler which node runs this task (``orchestrator.run.node_loss`` reads it).
+
+    One small write to the GCS's key-value store, keyed by task id; its value, the node
+    id, is overwritten when Ray retries the task elsewhere. Best effort: a task that
+    cannot write it still runs (the scheduler then leaves its node's loss to Ray).
+    """
+    try:
+        import ray
+        from ray.experimental.internal_kv import _internal_kv_put
+
+        context = ray.get_runtime_context()
+        _internal_kv_put(
+            f"{STARTED_PREFIX}{context.get_task_id()}", context.get_node_id(), namespace=STARTED_NAMESPACE
+        )
+    except Exception:  # not inside Ray (a direct call), or the GCS is busy: run anyway
+        return
 
 
 def _ray_node() -> str:

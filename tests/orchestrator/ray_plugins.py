@@ -19,7 +19,8 @@ orchestration tests control trial duration and failure without MuJoCo:
 - the ``station`` backend is wrapped: a trial whose ``policy_params`` hold
   ``test_station_s`` stands in for a robot (sleeps that long; with
   ``test_lose_once`` naming a file that does not exist yet, it creates it and
-  loses the station); every other station trial goes to the real
+  loses the station; with ``count_dir``, it counts its executions as
+  ``test-counted`` does); every other station trial goes to the real
   ``workers.stations.runner.run_station_trial``.
 """
 
@@ -128,12 +129,16 @@ def run_logged_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | Non
     return outcome, log.data
 
 
-def run_counted_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
+def _count_execution(spec: TrialSpec) -> None:
     import os
     import uuid
 
     folder = Path(spec.policy_params["count_dir"])
     (folder / f"{spec.key}.{os.uname().nodename}.{uuid.uuid4().hex[:8]}").touch()
+
+
+def run_counted_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]:
+    _count_execution(spec)
     time.sleep(float(spec.policy_params.get("sleep_s", 0.0)))
     return Outcome(success=spec.seed % 2 == 0, prehensile_score=4.0, quality_score=4.0), None
 
@@ -150,5 +155,7 @@ def run_station_or_test_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, by
 
         Path(flag).write_text(spec.key)
         raise StationLostError(f"test station {spec.station} lost (once)")
+    if "count_dir" in params:
+        _count_execution(spec)
     time.sleep(float(params["test_station_s"]))
     return Outcome(success=True, prehensile_score=4.0, quality_score=4.0), None

@@ -166,7 +166,9 @@ def station_ready(name: str) -> tuple[bool, str]:
     try:
         health: Any = ray.get(agent.health.remote(), timeout=READY_TIMEOUT_S)
     except (GetTimeoutError, RayActorError) as e:
-        return False, f"station {name!r}: its agent does not answer ({type(e).__name__})"
+        # The agent runs on the station's node: a node that does not answer is cut off
+        # (a link down) or overloaded; Ray declares it dead after its health checks fail.
+        return False, f"unreachable: the agent on station {name!r}'s node does not answer ({type(e).__name__})"
     if not health[0]:
         return False, health[1]
     try:

@@ -150,10 +150,15 @@ class OperatorConsole:
     def attach(self) -> None:
         """Connect to Ray and register ``operator:<station>``; fails if one is attached."""
         import ray
+        from ray.util.scheduling_strategies import NodeAffinitySchedulingStrategy
 
         join_ray(self.ray_address)
         name = desk_actor_name(self.station)
         actor_cls: Any = ray.remote(OperatorDesk)
+        # The desk lives on the console's own node (a driver always has one): placed by
+        # Ray, it lands on some CPU node (even with a soft affinity, measured on Ray 2.61),
+        # and a link cut to that unrelated machine would take the operator's desk with it.
+        here = NodeAffinitySchedulingStrategy(ray.get_runtime_context().get_node_id(), soft=False)
         # A console that just detached keeps its name for a moment: wait for it, but
         # refuse to take over from a console that is alive.
         deadline = time.monotonic() + ATTACH_WAIT_S
@@ -165,7 +170,7 @@ class OperatorConsole:
                 )
             try:
                 actor = actor_cls.options(
-                    name=name, namespace=NAMESPACE, num_cpus=0, max_concurrency=16
+                    name=name, namespace=NAMESPACE, num_cpus=0, max_concurrency=16, scheduling_strategy=here
                 ).remote(self.station, self.operator)
                 break
             except ValueError as e:  # the name is still taken by the departing console
