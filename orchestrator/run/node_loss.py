@@ -3,9 +3,11 @@
 Why the scheduler and not Ray: when a node's link goes down, the driver's RPC to
 the worker there stays open (TCP keeps retransmitting), so Ray neither fails nor
 retries the task when it declares the node dead. If the link comes back, the cut
-node's worker delivers its result over the healed connection: the trial was not
-re-run, and for minutes nothing ran it while its node was gone (measured in
-``tests/orchestrator/test_partition.py`` before this module existed).
+node's worker delivers its result over the healed connection: the trial is not
+re-run, and nothing runs it while its node is gone (measured with
+``tests/orchestrator/test_partition.py`` before this module existed: Ray declared
+the node dead after 4 s, the link came back, and the trial in flight at the cut
+had run once, its result carried back from the dead node).
 
 So every trial task notes where it started (``tasks._note_started``: task id ->
 node id in the GCS key-value store). When a node leaves the alive set, the

@@ -173,8 +173,12 @@ def main(home: Path, address: str, worker_ns: str, link: str, worker_cmd: list[s
         out["counts"] = store.counts("cut")
         out["status_after"] = _status(home)
         out["events"] = [e["kind"] for e in store.events("cut")]
-        rows = store._conn().execute("SELECT DISTINCT node FROM trials WHERE campaign = 'cut'")
-        out["nodes"] = sorted({r[0].rpartition("@")[2] for r in rows if r[0]})
+        rows = store._conn().execute(
+            "SELECT key, seed, success, attempts, node FROM trials WHERE campaign = 'cut'"
+        ).fetchall()
+        out["nodes"] = sorted({r["node"].rpartition("@")[2] for r in rows if r["node"]})
+        out["recorded"] = {r["key"]: {"seed": r["seed"], "success": r["success"], "attempts": r["attempts"]}
+                           for r in rows}  # fmt: skip
     out["console_after"] = {"alive": console.thread.is_alive(), "error": repr(console.error)}
     console.stop()
     console.thread.join(timeout=10)

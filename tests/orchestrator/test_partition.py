@@ -165,6 +165,8 @@ def test_a_partitioned_worker_reruns_its_trials_in_flight_exactly_once_and_its_s
         procs.append(serve)
         assert emulator.stdout is not None and serve.stderr is not None
         port = json.loads(emulator.stdout.readline())["port"]
+        for stream in (emulator.stdout, emulator.stderr, serve.stdout):
+            Lines(stream)  # drained, so that no pipe fills up
         t0 = time.monotonic()
         Lines(serve.stderr).wait_for("graspcamp serve: http://", timeout_s=150)
         serve_up_s = round(time.monotonic() - t0, 1)
@@ -217,6 +219,11 @@ def test_a_partitioned_worker_reruns_its_trials_in_flight_exactly_once_and_its_s
                              "done": TRIALS, "errored": 0, "cancelled": 0}  # fmt: skip
     assert got["summary"]["state"] == "done" and got["summary"]["recorded"] == TRIALS
     assert got["status_after"]["waiting"] == []
+    # Not a failed grasp: each outcome is the trial's own (test-counted: success on even
+    # seeds; the station stand-in always succeeds), and no attempt was charged for the cut.
+    for key, row in got["recorded"].items():
+        assert row["attempts"] == 1, (key, row)
+        assert bool(row["success"]) == (key.startswith("arm-") or row["seed"] % 2 == 0), (key, row)
     # Exactly once: a trial in flight on the cut node ran twice (the cut run, its re-run);
     # every other trial once.
     in_flight = set(got["in_flight_at_cut"])
