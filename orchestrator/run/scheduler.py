@@ -391,7 +391,14 @@ class _CampaignRun:
         self.gate.nodes_died()
         trial_refs = [ref for ref, task in self.inflight.items() if task.kind == "trials"]
         where = ", ".join(sorted(self.node_loss.dead[n] or n[:12] for n in dead))
-        for ref in self.node_loss.started_on(trial_refs, dead):
+        lost = set(self.node_loss.started_on(trial_refs, dead))
+        # A station trial dispatched but not started yet waits for a resource that left
+        # with the node: it goes back to pending now, like the station's other trials.
+        lost |= {
+            ref for ref in trial_refs
+            if (station := self.inflight[ref].station) and not self.cluster.get(station_resource(station))
+        }  # fmt: skip
+        for ref in lost:
             task = self.inflight.pop(ref)
             with contextlib.suppress(Exception):  # its worker is out of reach: best effort
                 self.ray.cancel(ref, force=True)

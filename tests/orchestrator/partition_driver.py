@@ -25,8 +25,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-CPU_TRIALS, STATION_TRIALS = 12, 4
-SLEEP_S = 0.6
+CPU_TRIALS, STATION_TRIALS = 10, 8  # station trials are paced by its gate: some remain at the cut
+SLEEP_S, STATION_S = 1.0, 0.6
 STATION = "arm"
 TRIALS = CPU_TRIALS + STATION_TRIALS
 
@@ -75,7 +75,7 @@ def _specs(counts: Path) -> list[Any]:
                      policy_params={"sleep_s": SLEEP_S, "count_dir": str(counts)})
            for i in range(CPU_TRIALS)]  # fmt: skip
     arm = [TrialSpec(key=f"arm-{i:05d}", index=CPU_TRIALS + i, seed=i, backend=f"station:{STATION}",
-                     **common, policy_params={"test_station_s": SLEEP_S, "count_dir": str(counts)})
+                     **common, policy_params={"test_station_s": STATION_S, "count_dir": str(counts)})
            for i in range(STATION_TRIALS)]  # fmt: skip
     return cpu + arm
 
@@ -129,7 +129,14 @@ def main(home: Path, address: str, worker_ns: str, link: str, worker_cmd: list[s
         done = lambda prefix: sum(  # noqa: E731
             1 for k, s in trial_states().items() if k.startswith(prefix) and s == "done"
         )
-        _wait(lambda: done("cut-") >= 3 and done("arm-") >= 1, 120, "some CPU and station trials done")
+        def executing() -> set[str]:  # started on the worker (counted), not done
+            states = trial_states()
+            return {p.name.split(".")[0] for p in counts.iterdir()} - {k for k, s in states.items() if s == "done"}
+
+        # Cut while a CPU trial runs (it sleeps SLEEP_S; this looks every 0.2 s), once the
+        # cut node has done some of each kind.
+        _wait(lambda: done("cut-") >= 1 and done("arm-") >= 1 and any(k.startswith("cut-") for k in executing()),
+              120, "some CPU and station trials done, a CPU trial running")  # fmt: skip
         [old] = cpu_node()
         mark("cut")
         _ip("netns", "exec", worker_ns, "ip", "link", "set", link, "down")
