@@ -62,11 +62,11 @@ def run(quick: bool) -> dict[str, Any]:
     import mujoco
 
     from bench.reporting import machine, summarize
+    from workers.contract import TrialSpec
     from workers.policies import POLICIES
     from workers.sim.five_finger.env import HandGraspEnv
     from workers.sim.five_finger.runner import run_hand_trial
     from workers.training.rl import LocalSession, RLJob
-    from workers.trial import TrialSpec
 
     sim = {"duration_s": 10.0, "timestep_s": 0.004, "control_hz": 50.0}
     env = HandGraspEnv(touch=True, randomization={"pose_jitter_m": 0.0})

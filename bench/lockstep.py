@@ -27,7 +27,7 @@ RAND = {"pose_jitter_m": 0.005, "yaw_jitter_deg": 10.0, "size_variation": 0.05, 
 
 
 def _specs(n: int) -> list[Any]:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
     return [
         TrialSpec(key=f"lockstep-{i}", campaign="bench", spec_hash="h", block="b", policy="teleop",

@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any
 from bench.reporting import cpu_count
 
 if TYPE_CHECKING:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 SPEC = """\
 name: bench-orchestration
@@ -145,7 +145,7 @@ def _specs_of(db: Path, campaign: str) -> list[TrialSpec]:
     import json
     import sqlite3
 
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
     with sqlite3.connect(db) as conn:
         rows = conn.execute("SELECT spec_json FROM trials WHERE campaign = ? ORDER BY ord", (campaign,))

@@ -25,7 +25,7 @@ def run(quick: bool) -> dict[str, Any]:
     import gymnasium as gym
 
     import workers.sim
-    from workers.policies.demonstrations import collect_demonstrations
+    from workers.demonstrations.collect import collect_demonstrations
     from workers.policies.svr import load_model, svr_wht
     from workers.policies.svr_model import demo_xy
 

@@ -51,9 +51,9 @@ def run(quick: bool) -> dict[str, Any]:
     import mujoco
 
     from bench.reporting import machine, summarize
+    from workers.contract import TrialSpec
     from workers.sim.plan import PlanFollower
     from workers.sim.runner import env_for, run_sim_trial
-    from workers.trial import TrialSpec
 
     spec = TrialSpec(
         key="bench-sim-speed", campaign="bench", spec_hash="-", block="bench", policy="plan",

@@ -60,7 +60,7 @@ from workers.provenance import software
 if TYPE_CHECKING:
     from mcap.writer import Writer
 
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 DEFAULT_RATE_HZ = 50.0
 FORMAT = "graspcamp-trial/1"

@@ -14,6 +14,7 @@ from mcap.decoder import DecoderFactory
 from mcap.reader import make_reader
 from mcap_protobuf.decoder import DecoderFactory as ProtobufDecoderFactory
 
+from workers.contract import TrialSpec
 from workers.mcap_log import (
     DEFAULT_RATE_HZ,
     REQUIRED_METADATA,
@@ -24,7 +25,6 @@ from workers.mcap_log import (
     read_summary,
     trial_metadata,
 )
-from workers.trial import TrialSpec
 
 MAGIC = b"\x89MCAP0\r\n"
 DT = 0.002  # a 500 Hz control loop

@@ -36,8 +36,8 @@ from typing import Any
 
 import numpy as np
 
+from workers.demonstrations.demoset import DemonstrationSet
 from workers.errors import WorkerError
-from workers.policies.demoset import DemonstrationSet
 
 FORMAT = "graspcamp.impedance/1"
 CLOSE_TIME_S = 0.6  # full finger range in this long: the same closing pace as the operator

@@ -52,8 +52,8 @@ from typing import Any
 
 import numpy as np
 
+from workers.demonstrations.demoset import DemonstrationSet
 from workers.errors import WorkerError
-from workers.policies.demoset import DemonstrationSet
 from workers.policies.svr_model import (
     GROUP_SLICES,
     STATE_DIM,

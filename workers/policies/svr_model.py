@@ -32,8 +32,8 @@ from typing import Any
 
 import numpy as np
 
+from workers.demonstrations.demoset import Demonstration
 from workers.errors import WorkerError
-from workers.policies.demoset import Demonstration
 
 FORMAT = "graspcamp.svr/1"
 STATE_GROUPS = (("g_pos_rel", 3), ("g_quat", 4), ("f_prs", 27), ("f_mot", 4))

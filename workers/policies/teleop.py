@@ -37,7 +37,7 @@ some demonstrations complete and others slip, which the ratings then sort.
 The commanded wrist pose and motor targets are ``a``; the observation and the
 exoskeleton's joint angles (eq. 2 inverted: MCP from the motor command, PIP
 following the MCP and pushed back by the distal feedback) are ``s``. Every act
-appends one step to ``record`` (used by ``workers.policies.demonstrations``).
+appends one step to ``record`` (used by ``workers.demonstrations.collect``).
 
 The operator's behaviour constants below describe a person, not a result: no
 policy threshold or weight is taken from them; those come from the recorded

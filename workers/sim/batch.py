@@ -33,8 +33,8 @@ from workers.errors import WorkerError
 from workers.sim.runner import RUNNER_SETTINGS, policy_scene, sim_settings, trial_randomization
 
 if TYPE_CHECKING:
+    from workers.contract import TrialSpec
     from workers.sim.env import ProduceGraspEnv
-    from workers.trial import TrialSpec
 
 # Envs per settings key kept by a worker process: one per trial of a batch.
 POOL_LIMIT = 256

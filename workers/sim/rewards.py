@@ -7,15 +7,25 @@ takes one of these names or any such callable.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from workers.sim.env import ProduceGraspEnv
-
-RewardFn = Callable[["ProduceGraspEnv"], float]
+from typing import Any, Protocol
 
 
-def reward_reach_lift(env: ProduceGraspEnv) -> float:
+class RewardedEnv(Protocol):
+    """What a reward reads of the env (``ProduceGraspEnv`` is one)."""
+
+    object_pos: Any  # (3,) the object's world position now
+    object_rest_z: float
+
+    @property
+    def reward_epsilon_m(self) -> float: ...
+
+    def palm_object_distance(self) -> float: ...
+
+
+RewardFn = Callable[[RewardedEnv], float]
+
+
+def reward_reach_lift(env: RewardedEnv) -> float:
     """Seed 002's shaped reward: ``-0.1 D_op`` while reaching, ``D_ot`` once near.
 
     ``D_op`` is the palm-object distance, ``D_ot`` the object's height above its
@@ -28,12 +38,12 @@ def reward_reach_lift(env: ProduceGraspEnv) -> float:
     return max(0.0, float(env.object_pos[2]) - env.object_rest_z)
 
 
-def reward_lift(env: ProduceGraspEnv) -> float:
+def reward_lift(env: RewardedEnv) -> float:
     """Sparse: the object's height above its resting height."""
     return max(0.0, float(env.object_pos[2]) - env.object_rest_z)
 
 
-def reward_none(env: ProduceGraspEnv) -> float:
+def reward_none(env: RewardedEnv) -> float:
     return 0.0
 
 

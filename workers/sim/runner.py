@@ -1,4 +1,4 @@
-"""The ``sim`` backend: run one :class:`~workers.trial.TrialSpec` in MuJoCo.
+"""The ``sim`` backend: run one :class:`~workers.contract.TrialSpec` in MuJoCo.
 
 ``run_sim_trial(spec, policy)`` builds (or reuses) the env of the spec's object
 and sim settings, resets it with the trial's seed and randomization, hands the
@@ -24,15 +24,14 @@ import json
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import fields
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
+from workers.contract import Outcome, TrialSpec
 from workers.errors import WorkerError
 from workers.registry import Registry
 from workers.sim.randomize import Randomization
-from workers.trial import Outcome, TrialSpec
 
 if TYPE_CHECKING:
-    from workers.mcap_log import Primitive
     from workers.sim.env import ProduceGraspEnv
 
 SIM_DEFAULTS: Mapping[str, Any] = {
@@ -141,30 +140,3 @@ def run_sim_trial(
         trial.abort(e)
         raise
     return trial.finish()
-
-
-def scene_primitives(env: ProduceGraspEnv) -> list[Primitive]:
-    """The static scene for the MCAP log: table, object (in its frame), palm (wrist frame)."""
-    from workers.mcap_log import Primitive
-
-    cfg = env.scene.config
-    from workers.sim.scene import TABLE_HALF_XY
-
-    hx, hy = TABLE_HALF_XY
-    obj = env.object
-    ex = obj.half_extents_m
-    shapes: dict[str, Literal["box", "sphere", "cylinder"]] = {
-        "sphere": "sphere", "ellipsoid": "sphere", "box": "box",
-    }
-    shape = shapes.get(obj.shape, "cylinder")
-    prims = [
-        Primitive("table", "box", (2 * hx, 2 * hy, 0.02), position=(0.0, 0.0, cfg.table_z - 0.01),
-                  color=(0.55, 0.42, 0.3, 1.0)),
-        Primitive("object", shape, (2 * ex[0], 2 * ex[1], 2 * ex[2]), frame="object",
-                  color=tuple(obj.rgba)),  # type: ignore[arg-type]
-    ]
-    hand = env.hand
-    palm = getattr(hand, "palm_half", (0.05, 0.04, 0.02))
-    prims.append(Primitive("hand", "box", (2 * palm[0], 2 * palm[1], 2 * palm[2]), frame="wrist",
-                           position=(0.0, 0.0, -palm[2]), color=(0.25, 0.25, 0.28, 1.0)))
-    return prims

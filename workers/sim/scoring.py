@@ -31,9 +31,9 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from workers.contract import Outcome
 from workers.sim.catalog import ObjectSpec
 from workers.sim.monitor import MonitorRecord
-from workers.trial import Outcome
 
 DEFAULT_SUCCESS: Mapping[str, float] = {"min_prehensile": 4.0, "min_quality": 0.0}
 # The least bruising dose (in bruise tolerances) that leaves a visible mark: 5% of the
@@ -66,7 +66,7 @@ def score_trial(
     success: Mapping[str, float] | None = None,
     place_xy: tuple[float, float] | None = None,
 ) -> Outcome:
-    """The trial's :class:`~workers.trial.Outcome`.
+    """The trial's :class:`~workers.contract.Outcome`.
 
     Args:
         place_xy: the nominal place position, for the ``place_error_m`` extra.

@@ -10,7 +10,7 @@ outcomes and MCAP bytes are identical (``tests/workers/sim/test_batch.py``).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -19,9 +19,9 @@ from workers.sim.early_stop import EarlyStop, full_length_time
 from workers.sim.scoring import score_trial
 
 if TYPE_CHECKING:
-    from workers.mcap_log import TrialLog
+    from workers.contract import Outcome, TrialSpec
+    from workers.mcap_log import Primitive, TrialLog
     from workers.sim.env import ProduceGraspEnv
-    from workers.trial import Outcome, TrialSpec
 
 
 class SimTrial:
@@ -34,7 +34,6 @@ class SimTrial:
     def __init__(self, spec: TrialSpec, policy: Any, env: ProduceGraspEnv, randomization: dict[str, Any],
                  *, early_stop: bool) -> None:
         from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
-        from workers.sim.runner import scene_primitives
 
         self.spec, self.policy, self.env = spec, policy, env
         self.observation, _ = env.reset(seed=spec.seed, options={"randomization": randomization})
@@ -137,3 +136,29 @@ class _MonitorEvents:
             if t is not None:
                 self.pending.remove(item)
                 log.event(t, item[0], height_m=round(float(env.object_pos[2]) - env.object_rest_z, 4))
+
+
+def scene_primitives(env: ProduceGraspEnv) -> list[Primitive]:
+    """The static scene for the MCAP log: table, object (in its frame), palm (wrist frame)."""
+    from workers.mcap_log import Primitive
+    from workers.sim.scene import TABLE_HALF_XY
+
+    cfg = env.scene.config
+    hx, hy = TABLE_HALF_XY
+    obj = env.object
+    ex = obj.half_extents_m
+    shapes: dict[str, Literal["box", "sphere", "cylinder"]] = {
+        "sphere": "sphere", "ellipsoid": "sphere", "box": "box",
+    }
+    shape = shapes.get(obj.shape, "cylinder")
+    prims = [
+        Primitive("table", "box", (2 * hx, 2 * hy, 0.02), position=(0.0, 0.0, cfg.table_z - 0.01),
+                  color=(0.55, 0.42, 0.3, 1.0)),
+        Primitive("object", shape, (2 * ex[0], 2 * ex[1], 2 * ex[2]), frame="object",
+                  color=tuple(obj.rgba)),  # type: ignore[arg-type]
+    ]
+    hand = env.hand
+    palm = getattr(hand, "palm_half", (0.05, 0.04, 0.02))
+    prims.append(Primitive("hand", "box", (2 * palm[0], 2 * palm[1], 2 * palm[2]), frame="wrist",
+                           position=(0.0, 0.0, -palm[2]), color=(0.25, 0.25, 0.28, 1.0)))
+    return prims

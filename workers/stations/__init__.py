@@ -24,34 +24,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from workers.registry import Registry
-from workers.stations.protocol import StationConfigError, StationDriver
-
-STATIONS = Registry("station driver", "graspcamp.stations")
-STATIONS.register(
-    "tcp-v1",
-    "workers.stations.tcp:TcpStationDriver",
-    description="a controller speaking the graspcamp station protocol over TCP (the emulator does)",
-)
+from workers.contract import station_backend
+from workers.stations.drivers import STATIONS, build_driver
+from workers.stations.protocol import StationConfigError
 
 READY_TIMEOUT_S = 2.0
 
 
-def build_driver(name: str, driver_id: str, options: Mapping[str, Any]) -> StationDriver:
-    """Instantiate driver ``driver_id`` for station ``name`` (does not connect).
-
-    Raises:
-        UnknownIdError: with a "did you mean" over the registered drivers.
-        StationConfigError: bad options.
-    """
-    factory = STATIONS.load(driver_id)
-    driver: StationDriver = factory(name, options)
-    return driver
-
-
 def station_resources(name: str) -> dict[str, float]:
     """Custom resources of a station node: trials ask for ``station:<name>: 1``."""
-    return {f"station:{name}": 1.0}
+    return {station_backend(name): 1.0}
 
 
 def parse_driver_options(pairs: Sequence[str]) -> dict[str, str]:
@@ -208,3 +190,10 @@ def stations_overview() -> list[dict[str, Any]]:
             row["operator"] = None
         rows.append(row)
     return rows
+
+
+__all__ = [
+    "READY_TIMEOUT_S", "STATIONS", "build_driver", "check_station_driver", "parse_driver_options",
+    "report_station_lost", "start_station_agent", "station_config", "station_ready", "station_resources",
+    "stations_overview",
+]

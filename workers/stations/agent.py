@@ -17,13 +17,15 @@ import time
 from collections.abc import Mapping
 from typing import Any
 
+from workers.contract import station_backend
 from workers.stations.desk import NAMESPACE
 
 DEFAULT_PROBE_INTERVAL_S = 0.5
 
 
 def agent_actor_name(station: str) -> str:
-    return f"station:{station}"
+    """The agent's actor name: the station's backend string (``station:<name>``)."""
+    return station_backend(station)
 
 
 class StationAgent:
@@ -43,7 +45,7 @@ class StationAgent:
         options: Mapping[str, Any],
         probe_interval_s: float = DEFAULT_PROBE_INTERVAL_S,
     ) -> None:
-        from workers.stations import build_driver
+        from workers.stations.drivers import build_driver
 
         self.name = name
         self.driver_id = driver
@@ -112,9 +114,7 @@ def station_node_id(name: str) -> str | None:
     """The live Ray node that declared station ``name`` (its ``station:<name>`` resource)."""
     import ray
 
-    from workers.stations import station_resources
-
-    (resource,) = station_resources(name)
+    resource = station_backend(name)  # the custom resource workers.stations.station_resources declares
     for n in ray.nodes():
         if n.get("Alive") and resource in (n.get("Resources") or {}):
             node_id: str = n["NodeID"]

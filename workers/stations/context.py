@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 
 class TargetCommand:

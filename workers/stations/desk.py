@@ -31,7 +31,7 @@ from typing import TYPE_CHECKING, Any
 from workers.stations.protocol import OperatorDetachedError, OperatorStopError, Placement
 
 if TYPE_CHECKING:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 NAMESPACE = "graspcamp"
 POLL_S = 0.5

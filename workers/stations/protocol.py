@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 from workers.errors import StationLostError, WorkerError
 
 if TYPE_CHECKING:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 
 class StationRefusedError(WorkerError):

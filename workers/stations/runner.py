@@ -22,6 +22,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any, Literal
 
+from workers.contract import Outcome
 from workers.errors import StationLostError, WorkerError
 from workers.stations.protocol import (
     OperatorDetachedError,
@@ -32,12 +33,11 @@ from workers.stations.protocol import (
     StationRun,
     StationStep,
 )
-from workers.trial import Outcome
 
 if TYPE_CHECKING:
+    from workers.contract import TrialSpec
     from workers.mcap_log import Primitive, TrialLog
     from workers.stations.desk import OperatorLink
-    from workers.trial import TrialSpec
 
 
 class OperatorScoreError(WorkerError):

@@ -35,8 +35,8 @@ class SimRobot:
         self._t = 0.0
 
     def reset(self, request: Mapping[str, Any]) -> dict[str, Any]:
+        from workers.contract import TrialSpec
         from workers.sim.runner import env_for, trial_randomization
-        from workers.trial import TrialSpec
 
         spec = TrialSpec.from_dict(request["spec"])
         env = env_for(spec)

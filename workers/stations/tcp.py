@@ -32,7 +32,7 @@ from workers.stations.protocol import (
 from workers.stations.wire import PROTOCOL_VERSION, LineSocket, WireClosed
 
 if TYPE_CHECKING:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 OPTIONS: dict[str, type] = {
     "host": str,

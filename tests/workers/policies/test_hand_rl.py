@@ -8,10 +8,11 @@ import zipfile
 import numpy as np
 import pytest
 
+from workers.contract import TrialSpec
 from workers.policies import POLICIES
 from workers.sim.five_finger.env import HandGraspEnv
 from workers.training.rl import LocalSession, RLJob
-from workers.trial import TrialSpec, run_trial
+from workers.trial import run_trial
 
 SIM = {"duration_s": 1.0, "timestep_s": 0.004, "control_hz": 50.0}  # 50-step episodes
 

@@ -15,7 +15,7 @@ import json
 import numpy as np
 import pytest
 
-from workers.policies.demoset import DemonstrationSet
+from workers.demonstrations.demoset import DemonstrationSet
 from workers.policies.impedance import gentle, mean_trial_force
 from workers.policies.svr import STAGE_OVERRUN, load_model, svr
 from workers.policies.svr_model import InputScaling, SVRFit, fit_rbf

@@ -7,12 +7,13 @@ import dataclasses
 import numpy as np
 import pytest
 
+from workers.contract import TrialSpec
 from workers.errors import WorkerError
 from workers.policies import POLICIES
 from workers.policies.rlmp import read_meta, rlmp_fixed_torque, rlmp_qlearning, rlmp_sarsa
 from workers.training.rl import LocalSession, RLJob
 from workers.training.tabular import TabularConfig, td_update
-from workers.trial import TrialSpec, run_trial
+from workers.trial import run_trial
 
 HYPER = {"operators": 2, "demos_per_operator": 1, "total_timesteps": 4, "checkpoint_every": 2}
 

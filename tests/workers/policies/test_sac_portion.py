@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from workers.contract import TrialSpec
 from workers.errors import WorkerError
 from workers.policies import POLICIES
 from workers.policies.sac_portion import PortionTask, random_portion, sac_portion
 from workers.training.rl import LocalSession, RLJob
-from workers.trial import TrialSpec, run_trial
+from workers.trial import run_trial
 
 SCENE = {"bundles": 14, "tray_load_g": 100.0, "max_grasps": 2}
 PARAMS = {"augmentation": True, "target_weight_g": 50.0, "scene": SCENE}

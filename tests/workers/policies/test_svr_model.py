@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from workers.demonstrations.demoset import DemonstrationSet
 from workers.errors import WorkerError
-from workers.policies.demoset import DemonstrationSet
 from workers.policies.svr import (
     VARIANTS,
     load_model,

@@ -18,9 +18,10 @@ import pytest
 from scipy import stats
 
 from orchestrator.artifacts import ArtifactStore, run_jobs_in_process
+from workers.contract import TrainingJob, TrialSpec
+from workers.demonstrations.demoset import DemonstrationSet
 from workers.policies import POLICIES
-from workers.policies.demoset import DemonstrationSet
-from workers.trial import TrainingJob, TrialSpec, run_trial
+from workers.trial import run_trial
 
 pytestmark = pytest.mark.slow
 

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from workers.trial import TrialSpec
+from workers.contract import TrialSpec
 
 
 def make_spec(object_id: str = "navel_orange", seed: int = 1, **fields: Any) -> TrialSpec:

@@ -16,8 +16,9 @@ from typing import Any
 import pytest
 
 from orchestrator.artifacts import ArtifactStore, run_jobs_in_process
+from workers.contract import TrainingJob, TrialSpec
 from workers.mcap_log import iter_messages
-from workers.trial import TrainingJob, TrialSpec, run_trial
+from workers.trial import run_trial
 
 SIM = {"duration_s": 8.0}
 RAND = {"pose_jitter_m": 0.005, "yaw_jitter_deg": 10.0, "size_variation": 0.05, "mass_variation": 0.05}

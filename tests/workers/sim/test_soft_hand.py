@@ -124,8 +124,8 @@ def test_synergy_closes_every_finger_and_they_adapt_around_an_object() -> None:
 
 
 def test_the_fit_path_demonstrates_in_the_sim_and_extracts_primitives() -> None:
-    from workers.policies.training import run_job
-    from workers.trial import TrainingJob
+    from workers.contract import TrainingJob
+    from workers.training.jobs import run_job
 
     demo = TrainingJob("d", "demonstrations", "tennis_ball", None,
                        {"source": "softhand_handle", "count": 2}, (), seed=3)

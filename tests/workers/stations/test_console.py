@@ -9,10 +9,10 @@ from collections.abc import Callable, Iterator
 import pytest
 
 from tests.workers.stations.harness import ConsoleThread, wait_for_actor
+from workers.contract import TrialSpec
 from workers.stations.console import INTERRUPTED, OperatorConsole, ScriptedIO, parse_score
 from workers.stations.desk import OperatorLink, desk_actor_name, trial_view
 from workers.stations.protocol import OperatorDetachedError, Placement
-from workers.trial import TrialSpec
 
 PLACEMENT = Placement("tangerine", (0.01, -0.02, 0.78), 15.0, "on the cross, stem up")
 # Labels that would unblind the operator: none may reach a blinded console.

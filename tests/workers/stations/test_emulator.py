@@ -14,6 +14,7 @@ from typing import Any
 
 import pytest
 
+from workers.contract import TrialSpec
 from workers.errors import StationLostError, UnknownIdError
 from workers.stations import STATIONS, build_driver
 from workers.stations.emulator import Emulator, serve
@@ -24,7 +25,6 @@ from workers.stations.protocol import (
     StationRefusedError,
     StationStep,
 )
-from workers.trial import TrialSpec
 
 pytestmark = pytest.mark.slow
 

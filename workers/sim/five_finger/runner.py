@@ -29,9 +29,9 @@ from typing import Any
 
 import numpy as np
 
+from workers.contract import Outcome, TrialSpec
 from workers.errors import PhysicsError, WorkerError
 from workers.sim.five_finger.env import HandGraspEnv
-from workers.trial import Outcome, TrialSpec
 
 HAND_SIM_DEFAULTS: Mapping[str, Any] = {
     "duration_s": 10.0, "timestep_s": 0.004, "control_hz": 50.0, "reward_epsilon_m": 0.07,

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from workers.trial import Outcome, TrialSpec
+from workers.contract import Outcome, TrialSpec
 
 if TYPE_CHECKING:
     from workers.sim.portioning.env import PortioningEnv

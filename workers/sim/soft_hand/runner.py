@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
+from workers.contract import Outcome, TrialSpec
 from workers.errors import WorkerError
 from workers.sim.catalog import get_object
 from workers.sim.soft_hand.episode import EPISODE_DEFAULTS, EpisodeRecord, run_bump, run_handover
 from workers.sim.soft_hand.scene import SoftHandScene
 from workers.sim.soft_hand.zones import BUMPS, zone
-from workers.trial import Outcome, TrialSpec
 
 _SCENES: OrderedDict[str, SoftHandScene] = OrderedDict()
 SIM_KEYS = {"duration_s", "timestep_s", "control_hz"}

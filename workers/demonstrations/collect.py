@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from workers.contract import TrialSpec
+from workers.demonstrations.demoset import STEP_FIELDS, DemonstrationSet
 from workers.errors import PhysicsError
-from workers.policies.demoset import STEP_FIELDS, DemonstrationSet
 from workers.policies.teleop import TeleopPolicy, object_start
-from workers.trial import TrialSpec
 
 
 def demo_seed(seed: int, index: int) -> int:
