@@ -32,7 +32,7 @@ CLOSURE = 0.7
 
 def _record(env: Any) -> tuple[list[Any], list[tuple[Any, Any, Any]]]:
     """Actions of the standard trial and the controls/mount poses they produced."""
-    from workers.sim.plan import PlanFollower
+    from workers.policies.plan_follower import PlanFollower
 
     follower = PlanFollower(CLOSURE)
     obs, _ = env.reset(seed=0)
@@ -52,7 +52,7 @@ def run(quick: bool) -> dict[str, Any]:
 
     from bench.reporting import machine, summarize
     from workers.contract import TrialSpec
-    from workers.sim.plan import PlanFollower
+    from workers.policies.plan_follower import PlanFollower
     from workers.sim.runner import env_for, run_sim_trial
 
     spec = TrialSpec(

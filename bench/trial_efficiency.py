@@ -62,10 +62,7 @@ class _TimedPolicy:
 
     def __init__(self, inner: Any, clock: dict[str, float]) -> None:
         self.inner, self.clock = inner, clock
-        self.context: Mapping[str, Any] = {}
-
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self.context = context
+    def reset(self, context: Any) -> None:
         t0 = _CLOCK()
         self.inner.reset(context)
         self.clock["policy"] += _CLOCK() - t0
@@ -122,6 +119,7 @@ def _in_process(specs: list[Any]) -> dict[str, float]:
     import mujoco
 
     from workers.policies import build_policy
+    from workers.sim.runner import env_for
     from workers.trial import BACKENDS
 
     try:
@@ -137,7 +135,7 @@ def _in_process(specs: list[Any]) -> dict[str, float]:
         with _instrumented(clock):
             backend(spec, policy)
         cpu = _CLOCK() - t0
-        env = policy.context["env"]
+        env = env_for(spec)  # the cached env the trial ran in
         steps = round(env.data.time / env.model.opt.timestep)
         data = mujoco.MjData(env.model)
         b0 = _CLOCK()

@@ -19,6 +19,7 @@ import numpy as np
 from workers.contract import TrialSpec
 from workers.demonstrations.demoset import STEP_FIELDS, DemonstrationSet
 from workers.errors import PhysicsError
+from workers.policies.context import PolicyContext
 from workers.policies.teleop import TeleopPolicy, object_start
 
 
@@ -94,6 +95,6 @@ class _RecordingTeleop(TeleopPolicy):
 
     obj0: np.ndarray
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         super().reset(context)
         self.obj0 = object_start(context)

@@ -21,9 +21,9 @@ the implementation):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
+from workers.policies.context import PolicyContext
 from workers.registry import Registry
 
 if TYPE_CHECKING:
@@ -34,11 +34,16 @@ POLICIES = Registry("policy", "graspcamp.policies")
 
 @runtime_checkable
 class Policy(Protocol):
-    """A grasping policy: reset with the trial's context, then act on observations."""
+    """A grasping policy: reset with the trial's :class:`PolicyContext`, then act on observations.
 
-    def reset(self, context: Mapping[str, Any]) -> None: ...
+    ``act`` takes an observation of ``context.observation_space`` and returns an
+    action of ``context.action_space`` (or, in the produce-grasping scene and on a
+    station, what ``context.targets_to_action`` made; None holds still).
+    """
 
-    def act(self, observation: Mapping[str, Any]) -> Any: ...
+    def reset(self, context: PolicyContext) -> None: ...
+
+    def act(self, observation: Any) -> Any: ...
 
 
 POLICIES.register("noop-v1", "workers.policies.noop:NoopPolicy", training=None)
@@ -99,3 +104,6 @@ def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     factory = POLICIES.load(spec.policy_type)
     policy: Policy = factory(spec.policy_params, artifact)
     return policy
+
+
+__all__ = ["POLICIES", "Policy", "PolicyContext", "build_policy"]

@@ -25,12 +25,15 @@ import math
 import zipfile
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError
 from workers.training.rl import TrainingSession
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 _OWN_KEYS = {"batch_size", "norm_episodes", "minibatch_size"}
 _ALGOS = {"trpo": ("sb3_contrib", "TRPO"), "ppo": ("stable_baselines3", "PPO")}
@@ -118,8 +121,9 @@ class HandRLPolicy:
         self.obs_mean = mean
         self.obs_std = std
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        size = context.get("observation_size")
+    def reset(self, context: PolicyContext) -> None:
+        space = context.observation_space
+        size = None if space is None or space.shape is None else int(space.shape[0])
         expected = int(self.model.observation_space.shape[0])
         if size is not None and int(size) != expected:
             raise WorkerError(

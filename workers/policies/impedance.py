@@ -38,6 +38,7 @@ import numpy as np
 
 from workers.demonstrations.demoset import DemonstrationSet
 from workers.errors import WorkerError
+from workers.policies.context import PolicyContext
 
 FORMAT = "graspcamp.impedance/1"
 CLOSE_TIME_S = 0.6  # full finger range in this long: the same closing pace as the operator
@@ -124,8 +125,11 @@ class ImpedancePolicy:
         self.threshold_n = threshold_n
         self.reached_at: float | None = None
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self.env, self.plan, self.dt = context["env"], context["plan"], float(context["dt"])
+    def reset(self, context: PolicyContext) -> None:
+        if context.plan is None:
+            raise WorkerError("impedance policy: needs a trial with a nominal plan (the produce-grasping scene)")
+        self.plan, self.dt = context.plan, float(context.dt)
+        self._to_action = context.controller()
         lo = np.array([r[0] for r in self.plan.motor_ranges])
         hi = np.array([r[1] for r in self.plan.motor_ranges])
         self.nf = len(lo) - 1
@@ -178,7 +182,7 @@ class ImpedancePolicy:
             cmd[:nf] = [min(c + r, hi) for c, r, hi in zip(cmd, self._rate, self._hi, strict=False)]
         self.cmd[:] = cmd
         self.t += dt
-        return self.env.targets_to_action(self.plan.wrist_target(self.clock + dt), cmd)
+        return self._to_action(self.plan.wrist_target(self.clock + dt), cmd)
 
 
 gentle = ImpedanceFactory("gentle", 1.0)

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 
 class NoopPolicy:
@@ -14,7 +17,7 @@ class NoopPolicy:
     def __init__(self, params: Mapping[str, Any], artifact: bytes | None) -> None:
         self.params = params
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         return None
 
     def act(self, observation: Mapping[str, Any]) -> None:

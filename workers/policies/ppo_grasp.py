@@ -17,12 +17,15 @@ spec's ``train.params``): ``total_timesteps``, ``n_envs``, ``checkpoint_every``,
 from __future__ import annotations
 
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError
 from workers.training.rl import TrainingSession
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 
 class PPOGrasp:
@@ -40,7 +43,7 @@ class PPOGrasp:
         self.model = load_policy(PPO, artifact)
         self.deterministic = bool(params.get("deterministic", True))
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         return None
 
     def act(self, observation: Mapping[str, Any]) -> np.ndarray:

@@ -38,11 +38,14 @@ import base64
 import io
 import json
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 from workers.policies.rlmp_control import (
     FingerMotors,
     FixedGrip,
@@ -114,11 +117,12 @@ class _Episodes:
         return self._envs[object_id]
 
     def run(self, object_id: str, policy: Any, seed: int) -> Any:
+        from workers.sim.context import produce_context
         from workers.sim.scoring import score_trial
 
         env = self.env(object_id)
         obs, _ = env.reset(seed=seed)
-        policy.reset({"env": env, "plan": env.plan, "dt": env.dt, "object": object_id})
+        policy.reset(produce_context(env, object_id=object_id))
         for _ in range(env.max_steps):
             obs, _, term, trunc, _ = env.step(policy.act(obs))
             if term or trunc:
@@ -137,9 +141,8 @@ class LearningGrip:
         self.ret = 0.0
         self.frames: list[np.ndarray] = []  # the tactile snapshot of every decision (the DCNN's data)
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        self._env = context["env"]
-        self._n = FingerMotors(self._env).n
+    def start(self, context: PolicyContext) -> float:
+        self._n = FingerMotors(context.hand).n
         self._prev: tuple[int, int, float] | None = None  # (state, action, total force)
         self._rel0: np.ndarray | None = None
         self._stable_s = 0.0
@@ -355,9 +358,8 @@ class _FixedByObject(FixedGrip):
         super().__init__(0.0)
         self.meta = meta
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        spec = context.get("spec")
-        obj = context.get("object") or (spec.object if spec is not None else None)
+    def start(self, context: PolicyContext) -> float:
+        obj = context.object
         if obj not in self.meta["objects"]:
             raise WorkerError(f"rlmp baseline trained on {sorted(self.meta['objects'])} cannot grasp {obj!r}",
                               hint="add the object to the policy's train.objects")
@@ -372,9 +374,8 @@ class _GreedyByObject:
         self.step_nm = float(meta["hyper"]["torque_step_nm"])
         self._inner: LearningGrip | None = None
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        spec = context.get("spec")
-        obj = context.get("object") or (spec.object if spec is not None else None)
+    def start(self, context: PolicyContext) -> float:
+        obj = context.object
         tables = self.meta["tables"]
         if obj not in tables:
             raise WorkerError(
@@ -383,10 +384,9 @@ class _GreedyByObject:
             )
         o = self.meta["objects"][obj]
         cfg = TabularConfig.from_mapping(self.meta["algorithm"] or "qlearning", self.meta["params"])
-        env = context["env"]
         self._inner = LearningGrip(np.array(tables[obj]), TactileBand(*o["band"]), cfg, float(o["tau0"]),
                                    self.step_nm, np.random.default_rng(0), 0.1, learn=False)
-        return self._inner.start({"env": env})
+        return self._inner.start(context)
 
     def decide(self, observation: Mapping[str, Any], grip_nm: float) -> float:
         if self._inner is None:

@@ -19,11 +19,14 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
 from workers.errors import WorkerError
+
+if TYPE_CHECKING:
+    from workers.policies.context import HandDescription, PolicyContext
 
 STATES = ("loose", "standard", "tight")
 ACTIONS = ("tighten", "hold", "loosen")
@@ -69,20 +72,23 @@ class TactileBand:
 
 
 class FingerMotors:
-    """Which motors of the env's hand are fingers, their servo gains and torque limits."""
+    """Which motors of the hand are fingers, their servo gains and torque limits."""
 
-    def __init__(self, env: Any) -> None:
-        model = env.model
-        names = [model.actuator(i).name for i in range(model.nu)]
+    def __init__(self, hand: HandDescription | None) -> None:
+        if hand is None:
+            raise WorkerError("a torque-controlled grasp needs the hand's description (its motors' gains)",
+                              hint="run it in the produce-grasping scene")
+        names = [m.name for m in hand.motors]
         self.indices = np.array([i for i, n in enumerate(names) if "preshape" not in n and "rotat" not in n])
         if self.indices.size == 0:
-            raise WorkerError(f"hand {env.hand.name!r} has no finger motors", hint="motors: " + ", ".join(names))
+            raise WorkerError(f"hand {hand.name!r} has no finger motors", hint="motors: " + ", ".join(names))
         self.names = [names[i].removesuffix("_motor") for i in self.indices]
-        self.kp = np.asarray(model.actuator_gainprm[self.indices, 0], dtype=float)
-        fr = np.asarray(model.actuator_forcerange[self.indices], dtype=float)
-        limited = np.asarray(model.actuator_forcelimited[self.indices]) != 0
-        self.max_torque = np.where(limited, fr[:, 1], TORQUE_SUM_MAX_NM)
-        ranges = np.array(env.hand.motor_ranges, dtype=float)[self.indices]
+        fingers = [hand.motors[i] for i in self.indices]
+        self.kp = np.array([m.servo_gain for m in fingers], dtype=float)
+        self.max_torque = np.array(
+            [TORQUE_SUM_MAX_NM if m.torque_limit_nm is None else m.torque_limit_nm for m in fingers], dtype=float
+        )
+        ranges = np.array(hand.motor_ranges, dtype=float)[self.indices]
         self.lo, self.hi = ranges[:, 0], ranges[:, 1]
 
     @property
@@ -113,8 +119,8 @@ def finger_forces(f_prs: np.ndarray, n_fingers: int) -> np.ndarray:
 class GripController(Protocol):
     """Decides the grip torque (N m, summed over fingers) at each decision point."""
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        """The grip torque to close with; ``context`` has ``spec`` / ``object`` and ``rng``."""
+    def start(self, context: PolicyContext) -> float:
+        """The grip torque to close with, for the trial (or rollout) of ``context``."""
         ...
 
     def decide(self, observation: Mapping[str, Any], grip_nm: float) -> float: ...
@@ -135,25 +141,25 @@ class TorqueGraspPolicy:
             raise WorkerError(f"decision_every must be >= 1, got {decision_every}")
         self.controller = controller
         self.decision_every = decision_every
-        self._env: Any = None
+        self._to_action: Any = None
         self.plan: Any = None
         self.grip_nm = 0.0
         self._steps = 0
         self._replanned = False
         self._finished = False
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self._env = context["env"]
-        self.plan = context["plan"]
-        self._dt = float(context["dt"])
-        self.motors = FingerMotors(self._env)
+    def reset(self, context: PolicyContext) -> None:
+        self._to_action = context.controller()
+        self.plan = context.plan
+        self._dt = float(context.dt)
+        self.motors = FingerMotors(context.hand)
         self._steps = 0
         self._replanned = False
         self._finished = False
         self.grip_nm = float(self.controller.start(context))
 
     def act(self, observation: Mapping[str, Any]) -> np.ndarray:
-        plan, env = self.plan, self._env
+        plan = self.plan
         t = float(observation["time"][0])
         phase = plan.phase_at(t).name
         if not self._replanned and phase == "transport":
@@ -183,7 +189,7 @@ class TorqueGraspPolicy:
             if held is not None:
                 idx = self.motors.indices
                 nominal[idx] = np.minimum(nominal[idx], held)
-        return np.asarray(env.targets_to_action(plan.wrist_target(t_next), nominal))
+        return np.asarray(self._to_action(plan.wrist_target(t_next), nominal))
 
 
 class FixedGrip:
@@ -192,7 +198,7 @@ class FixedGrip:
     def __init__(self, grip_nm: float) -> None:
         self.grip_nm = float(grip_nm)
 
-    def start(self, context: Mapping[str, Any]) -> float:
+    def start(self, context: PolicyContext) -> float:
         return self.grip_nm
 
     def decide(self, observation: Mapping[str, Any], grip_nm: float) -> float:

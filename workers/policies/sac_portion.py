@@ -29,12 +29,15 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError
 from workers.training.rl import Checkpoint, RLJob, TrainingSession
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 PARAM_KEYS = frozenset({"augmentation", "target_weight_g", "sigma_g", "tolerance_g", "reward_scale", "scene"})
 SCENE_KEYS = frozenset({"bundles", "tray_load_g", "max_grasps", "replenish_every"})
@@ -97,7 +100,7 @@ class SACPortionPolicy:
         self.task = task
         self.model = model
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         return None
 
     def act(self, observation: Mapping[str, Any]) -> np.ndarray:
@@ -113,9 +116,8 @@ class RandomPortionPolicy:
         self.task = task
         self._rng = np.random.default_rng(0)
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        spec = context.get("spec")
-        self._rng = np.random.default_rng(int(getattr(spec, "seed", 0)) ^ 0x5EED)
+    def reset(self, context: PolicyContext) -> None:
+        self._rng = np.random.default_rng(context.seed ^ 0x5EED)
 
     def act(self, observation: Mapping[str, Any]) -> np.ndarray:
         return self._rng.uniform(-1.0, 1.0, 4)

@@ -54,6 +54,7 @@ import numpy as np
 
 from workers.demonstrations.demoset import DemonstrationSet
 from workers.errors import WorkerError
+from workers.policies.context import PolicyContext
 from workers.policies.svr_model import (
     GROUP_SLICES,
     STATE_DIM,
@@ -309,17 +310,19 @@ class SVRPolicy:
         self._stage_index = 0
         self._stage_started = 0.0
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         from workers.policies.teleop import object_start
 
-        self._env = context["env"]
-        self._plan = context["plan"]
+        if context.plan is None:
+            raise WorkerError("svr policy: needs a trial with a nominal plan (the produce-grasping scene)")
+        self._to_action = context.controller()
+        self._plan = context.plan
         self._t = 0.0
         planned = tuple(self.model.meta.get("planned_phases", ()))
         # planned phases lead the move: the SVR takes over once the last of them ends
         self._plan_until = max((self._plan.phase(p).end_s for p in planned), default=0.0)
         self._obj0 = object_start(context)
-        dt = float(context.get("dt", self.model.dt))
+        dt = float(context.dt)
         self._dt = dt
         # Lags are in control steps of the demonstrations; keep them in seconds if dt differs.
         self._lags = tuple(round(lag * self.model.dt / dt) for lag in self.model.lags)
@@ -339,7 +342,7 @@ class SVRPolicy:
         t = self._t
         self._t += self._dt
         if t < self._plan_until:
-            return self._env.targets_to_action(self._plan.wrist_target(t + self._dt), self._plan.motor_target(t))
+            return self._to_action(self._plan.wrist_target(t + self._dt), self._plan.motor_target(t))
         n = len(self._history)
         x = np.concatenate([self._history[max(n - 1 - lag, 0)] for lag in self._lags])
         stage = self._current_stage(t, float(s[2]))
@@ -350,7 +353,7 @@ class SVRPolicy:
         norm = math.sqrt(float(q @ q))
         q = q / norm if norm > 1e-6 else g_pos[3:7]
         target = np.concatenate([g_pos[:3] + y[:3], q])
-        return self._env.targets_to_action(target, np.asarray(observation["f_mot"], dtype=float) + y[7:11])
+        return self._to_action(target, np.asarray(observation["f_mot"], dtype=float) + y[7:11])
 
 
     def _current_stage(self, t: float, height: float) -> str:

@@ -53,6 +53,7 @@ from typing import Any
 import numpy as np
 
 from workers.errors import WorkerError
+from workers.policies.context import HandDescription, PolicyContext
 
 GRAVITY = 9.81
 # Operator behaviour (per-trial draws around these; see the module docstring).
@@ -99,9 +100,9 @@ PIP_COUPLING = 0.8
 PIP_FEEDBACK_RAD_PER_N = 0.05
 
 
-def object_start(context: Mapping[str, Any]) -> np.ndarray:
+def object_start(context: PolicyContext) -> np.ndarray:
     """The object's initial pose (7): the known placement the move starts from."""
-    plan = context.get("plan")
+    plan = context.plan
     if plan is None or getattr(plan, "object_pos", None) is None:
         raise WorkerError("policy context has no plan with the object's position",
                           hint="run the policy through workers.sim.runner.run_sim_trial")
@@ -129,11 +130,15 @@ class TeleopPolicy:
         self.record: list[dict[str, Any]] = []
 
     # ------------------------------------------------------------------ reset
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         from workers.sim.catalog import get_object
 
-        spec, plan = context["spec"], context["plan"]
-        self.env, self.plan, self.dt = context["env"], plan, float(context["dt"])
+        spec, plan = context.spec, context.plan
+        if spec is None or plan is None:
+            raise WorkerError("teleop: needs a trial with a nominal plan",
+                              hint="run it through workers.sim.runner.run_sim_trial or on a station")
+        self.plan, self.dt = plan, float(context.dt)
+        self._to_action = context.controller()
         rng = np.random.default_rng([int(spec.seed) % 2**64, 0x7E1E0])
         self.rng = rng
         obj = get_object(spec.object, spec.object_overrides)
@@ -161,7 +166,7 @@ class TeleopPolicy:
             squeeze * (1 + rng.normal(0, SQUEEZE_UNEVENNESS, size=self.n_fingers)), 0.02, 0.4
         ) * (hi[: self.n_fingers] - lo[: self.n_fingers])
         self.tremor = np.zeros(3)
-        self.thumb, self.opposition = _opposition(context["env"], self.n_fingers)
+        self.thumb, self.opposition = _opposition(context.hand, self.n_fingers)
         # Per-trial constants of act (it computed the same values every step).
         self._rate = (hi[: self.n_fingers] - lo[: self.n_fingers]) / CLOSE_TIME_S * self.dt
         self._others = np.arange(self.n_fingers) != self.thumb
@@ -327,15 +332,16 @@ class TeleopPolicy:
             "f_mot": f_mot, "f_ang": f_ang, "a_g_pos": target.copy(), "a_f_mot": cmd.copy(),
         })
         self._t += self.dt
-        return self.env.targets_to_action(target, cmd.copy())
+        return self._to_action(target, cmd.copy())
 
 
-def _opposition(env: Any, n_fingers: int) -> tuple[int, np.ndarray]:
+def _opposition(hand: HandDescription | None, n_fingers: int) -> tuple[int, np.ndarray]:
     """The thumb's index and the unit vector (hand x, y) from the fingers towards it.
 
-    The operator knows the hand: the fixed finger opposes the others.
+    The operator knows the hand: the fixed finger opposes the others. Without a
+    description of its fingers (a station that reports none), the last finger is the thumb.
     """
-    fingers = getattr(getattr(env, "hand", None), "fingers", None)
+    fingers = hand.fingers if hand is not None else ()
     if not fingers or len(fingers) != n_fingers:
         return n_fingers - 1, np.array([-1.0, 0.0])
     signs = [f.preshape_sign for f in fingers]

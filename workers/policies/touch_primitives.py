@@ -22,11 +22,14 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 PARAMS = {"contact_threshold_g": 0.5, "window_samples": 30, "reject_dps": 15.0}
 SCENE = "soft_handover"
@@ -60,7 +63,7 @@ class TouchPolicy:
         self.primitives = primitives
         self.detector: Any = None
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         from workers.sim.soft_hand.imu import ContactDetector
 
         self.detector = ContactDetector(threshold_g=self.params["contact_threshold_g"])

@@ -9,7 +9,7 @@ controllers) query it every control step::
     plan.phase_at(t).name         # "grasp"
     plan.wrist_target(t)          # (7,) xyz + quaternion wxyz
     plan.motor_target(t)          # (4,) nominal finger motor targets
-    env.unwrapped.targets_to_action(plan.wrist_target(t + dt), plan.motor_target(t))
+    context.targets_to_action(plan.wrist_target(t + dt), plan.motor_target(t))  # a policy's PolicyContext
 
 Wrist targets move between waypoints with a minimum-jerk profile, so the
 commanded velocity is zero at every phase boundary. Pure Python + numpy.
@@ -345,43 +345,3 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
         th = math.acos(dot)
         q = (math.sin((1 - s) * th) * q0 + math.sin(s * th) * q1) / math.sin(th)
     return np.asarray(q / np.linalg.norm(q))
-
-
-class PlanFollower:
-    """A policy that follows the nominal plan open-loop (closure fixed per trial).
-
-    Not a registered policy: the scripted reference for tests and benchmarks,
-    and an example of the plan API. It corrects the place pose once, at the
-    start of the transport, for where the object actually sits in the hand.
-
-    Args:
-        closure: finger closure of the hold (0 open .. 1 the motors' full range).
-    """
-
-    follows_plan = True  # (workers.sim.early_stop relies on it)
-
-    def __init__(self, closure: float = 0.7) -> None:
-        self.closure = closure
-        self.plan: PrehensilePlan | None = None
-        self._env: Any = None
-        self._dt = 0.02
-        self._replanned = False
-
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self.plan = context["plan"]
-        self._env = context["env"]
-        self._dt = float(context["dt"])
-        self._replanned = False
-
-    def act(self, observation: Mapping[str, Any]) -> np.ndarray:
-        plan = self.plan
-        if plan is None:
-            raise WorkerError("PlanFollower.act before reset")
-        t = float(observation["time"][0])
-        if not self._replanned and plan.phase_at(t).name == "transport":
-            plan = self.plan = plan.replanned(observation["obj_rel"][:3])
-            self._replanned = True
-        t_next = t + self._dt
-        return np.asarray(
-            self._env.targets_to_action(plan.wrist_target(t_next), plan.motor_target(t_next, self.closure))
-        )

@@ -34,11 +34,12 @@ class SimTrial:
     def __init__(self, spec: TrialSpec, policy: Any, env: ProduceGraspEnv, randomization: dict[str, Any],
                  *, early_stop: bool) -> None:
         from workers.mcap_log import DEFAULT_RATE_HZ, TrialLog, trial_metadata
+        from workers.sim.context import produce_context
 
         self.spec, self.policy, self.env = spec, policy, env
         self.observation, _ = env.reset(seed=spec.seed, options={"randomization": randomization})
         plan = env.plan
-        policy.reset({"spec": spec, "env": env, "plan": plan, "dt": env.dt})
+        policy.reset(produce_context(env, spec))
         self._hold = env.hold_action()
         self._n_act = self._hold.shape[0]
         self._phases = plan.phases

@@ -1,12 +1,13 @@
-"""The context a policy gets on a station, shaped like the sim's.
+"""The :class:`~workers.policies.context.PolicyContext` of a station trial: the sim's, from the station's data.
 
-In sim, ``policy.reset`` receives ``{"spec", "env", "plan", "dt"}`` and policies
-call ``context["env"].targets_to_action(g_pos_target, f_mot_target)``. On a
-station there is no env in this process, so ``env`` is a :class:`StationEnvView`:
-its ``targets_to_action`` returns a :class:`TargetCommand`, which the driver
-sends as a Cartesian wrist target plus motor targets (what a real arm controller
-takes); the controller turns it into motion at its own, current state. A policy
-that returns a plain action vector has it sent as is.
+A policy gets the same context on a station as in sim: the trial, the control
+period, the observation and action spaces, the nominal plan (built on this node
+from what the controller reports) and ``targets_to_action``. There it returns a
+:class:`TargetCommand`, which the driver sends as a Cartesian wrist target plus
+motor targets (what a real arm controller takes); the controller turns it into
+motion at its own, current state. A policy that returns a plain action vector
+has it sent as is. The station does not describe its hand (``hand`` is None) and
+no one reports the produce's damage to a policy (``operator_view`` is None).
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+from workers.policies.context import PolicyContext
 
 if TYPE_CHECKING:
     from workers.contract import TrialSpec
@@ -36,40 +39,30 @@ class TargetCommand:
         return np.asarray(self.to_list(), dtype=dtype)
 
 
-class StationEnvView:
-    """What policies use of ``env`` in sim, answered from the station's data.
-
-    Attributes:
-        dt: control period (s).
-        object_pose: the object's world pose at the start of the trial (7).
-        station: station name.
-    """
-
-    def __init__(self, station: str, dt: float, object_pose: Sequence[float] | None) -> None:
-        self.station = station
-        self.dt = dt
-        self.object_pose = None if object_pose is None else np.asarray(object_pose, dtype=float)
-
-    def targets_to_action(self, g_pos_target: Sequence[float], f_mot_target: Sequence[float]) -> TargetCommand:
-        return TargetCommand(g_pos_target, f_mot_target)
-
-
 def station_context(
     spec: TrialSpec,
     station: str,
     dt: float,
     observation: Mapping[str, Any],
     reset_reply: Mapping[str, Any],
-) -> dict[str, Any]:
-    """``policy.reset``'s argument for a station trial: the sim's keys, plus station data."""
-    pose = reset_reply.get("object_pose")
-    context: dict[str, Any] = {
-        "spec": spec, "env": StationEnvView(station, dt, pose), "dt": dt, "station": station,
-        "plan": station_plan(spec, reset_reply, observation),
-        "observation": dict(observation), "placement": reset_reply.get("placement"),
-        "object_pose": None if pose is None else np.asarray(pose, dtype=float),
-    }  # fmt: skip
-    return context
+) -> PolicyContext:
+    """``policy.reset``'s argument for a station trial.
+
+    The spaces follow the protocol: the observation's arrays as the controller sent
+    them after the reset, and the sim's action layout (6 wrist velocities, then one
+    target per motor in ``f_mot``), which a ``step`` request's ``action`` takes.
+    """
+    from gymnasium import spaces
+
+    observation_space = spaces.Dict({
+        k: spaces.Box(-np.inf, np.inf, np.shape(v), np.float64) for k, v in observation.items()
+    })
+    n_motors = int(np.size(observation.get("f_mot", ())))
+    return PolicyContext.for_trial(
+        spec, dt, observation_space=observation_space,
+        action_space=spaces.Box(-1.0, 1.0, (6 + n_motors,), np.float32),
+        plan=station_plan(spec, reset_reply, observation), targets_to_action=TargetCommand, station=station,
+    )  # fmt: skip
 
 
 def station_plan(

@@ -23,13 +23,16 @@ import io
 import json
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError
 from workers.policies.rlmp_control import GLOVE_FINGER_FOR, FingerMotors, finger_forces
 from workers.sim.glove import FINGERS, GloveSession, OperatorProfile, mapping_errors
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 FORMAT = "graspcamp.glove-demonstrations/1"
 N_OPERATORS = 8  # the paper's eight volunteers
@@ -90,11 +93,14 @@ class GloveOperatorPolicy:
         self.decision_every = decision_every
         self.records: list[dict[str, Any]] = []
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self._env = context["env"]
-        self.plan = context["plan"]
-        self._dt = float(context["dt"])
-        self.motors = FingerMotors(self._env)
+    def reset(self, context: PolicyContext) -> None:
+        if context.operator_view is None:
+            raise WorkerError("the glove operator watches the produce: its context needs an operator_view (sim)")
+        self._to_action = context.controller()
+        self._view = context.operator_view
+        self.plan = context.plan
+        self._dt = float(context.dt)
+        self.motors = FingerMotors(context.hand)
         self.glove = GloveSession(self.profile, self.seed, rate_hz=1.0 / self._dt)
         self._rng = np.random.default_rng([self.seed, 3, self.profile.index])
         base = OPERATOR_CLOSURE.get(self.object_id, DEFAULT_CLOSURE)
@@ -110,7 +116,7 @@ class GloveOperatorPolicy:
         self.records = []
 
     def act(self, observation: Mapping[str, Any]) -> np.ndarray:
-        plan, env = self.plan, self._env
+        plan = self.plan
         t = float(observation["time"][0])
         phase = plan.phase_at(t).name
         if not self._replanned and phase == "transport":
@@ -134,14 +140,14 @@ class GloveOperatorPolicy:
         elif phase == "release" and hasattr(self, "_targets"):
             idx = self.motors.indices
             nominal[idx] = np.minimum(nominal[idx], self._targets)
-        return np.asarray(env.targets_to_action(plan.wrist_target(t_next), nominal))
+        return np.asarray(self._to_action(plan.wrist_target(t_next), nominal))
 
     def _decide(self, obs: Mapping[str, Any], t: float) -> None:
         rel = np.asarray(obs["obj_rel"][:3], dtype=float)
         if self._rel0 is None:
             self._rel0 = rel.copy()
         slip_mm = float(np.linalg.norm(rel - self._rel0) * 1000.0)
-        damage = float(self._env.monitor.record.damage)
+        damage = self._view.damage()  # the operator sees the cup dent
         action = 1
         if slip_mm > SLIP_SEEN_MM and self._rng.random() < 0.8:
             action = 0
@@ -175,6 +181,7 @@ def collect_glove_demonstrations(
         make_env: ``make_env(object_id) -> ProduceGraspEnv`` (cached by the caller).
         success: Table II criteria of a successful demonstration.
     """
+    from workers.sim.context import produce_context
     from workers.sim.scoring import score_trial
 
     if per_operator < 1 or operators < 1:
@@ -193,7 +200,7 @@ def collect_glove_demonstrations(
             demo_seed = int(np.random.default_rng([seed, op, k]).integers(2**31))
             policy = GloveOperatorPolicy(profile, object_id, demo_seed, decision_every)
             obs, _ = env.reset(seed=demo_seed)
-            policy.reset({"env": env, "plan": env.plan, "dt": env.dt})
+            policy.reset(produce_context(env, object_id=object_id))
             for _ in range(env.max_steps):
                 obs, _, term, trunc, _ = env.step(policy.act(obs))
                 if term or trunc:

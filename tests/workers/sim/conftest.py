@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from workers.contract import TrialSpec
+from workers.policies.context import PolicyContext
 
 
 def make_spec(object_id: str = "navel_orange", seed: int = 1, **fields: Any) -> TrialSpec:
@@ -24,18 +25,18 @@ def make_spec(object_id: str = "navel_orange", seed: int = 1, **fields: Any) -> 
 class OpenHandLift:
     """Follows the plan's wrist path with the fingers kept open."""
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self.env, self.plan, self.dt = context["env"], context["plan"], context["dt"]
+    def reset(self, context: PolicyContext) -> None:
+        self.to_action, self.plan, self.dt = context.controller(), context.plan, context.dt
 
     def act(self, observation: Mapping[str, Any]) -> np.ndarray:
         t = float(observation["time"][0]) + self.dt
-        return np.asarray(self.env.targets_to_action(self.plan.wrist_target(t), self.plan.open_target))
+        return np.asarray(self.to_action(self.plan.wrist_target(t), self.plan.open_target))
 
 
 class Hold:
     """Returns None: hold still, fingers open."""
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         return None
 
     def act(self, observation: Mapping[str, Any]) -> None:

@@ -10,8 +10,8 @@ import numpy as np
 from workers.contract import TrialSpec
 from workers.policies import build_policy
 from workers.policies.noop import NoopPolicy
+from workers.policies.plan_follower import PlanFollower
 from workers.sim.batch import run_sim_batch
-from workers.sim.plan import PlanFollower
 from workers.trial import run_trial, run_trials
 
 from .conftest import make_spec

@@ -11,8 +11,8 @@ from gymnasium.utils.env_checker import check_env
 
 import workers.sim  # registers the id
 from workers.errors import WorkerError
+from workers.policies.plan_follower import PlanFollower
 from workers.sim.env import ProduceGraspEnv
-from workers.sim.plan import PlanFollower
 
 RANDOM = {"pose_jitter_m": 0.01, "yaw_jitter_deg": 20.0, "size_variation": 0.1,
           "mass_variation": 0.1, "friction_variation": 0.1, "density_scale": [1.0, 1.5],

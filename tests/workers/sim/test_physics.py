@@ -8,8 +8,8 @@ import pytest
 
 from tests.workers.sim.conftest import Hold, OpenHandLift, make_spec
 from workers.errors import PhysicsError
+from workers.policies.plan_follower import PlanFollower
 from workers.sim.env import ProduceGraspEnv
-from workers.sim.plan import PlanFollower
 from workers.sim.runner import run_sim_trial
 
 NO_LOG = {"enabled": False}

@@ -11,7 +11,8 @@ import pytest
 from tests.workers.sim.conftest import Hold, make_spec
 from workers.errors import UnknownIdError, WorkerError
 from workers.mcap_log import read_summary
-from workers.sim.plan import PlanFollower
+from workers.policies.context import PolicyContext
+from workers.policies.plan_follower import PlanFollower
 from workers.sim.runner import env_for, run_sim_trial, sim_settings, trial_randomization
 from workers.trial import BACKENDS, run_trial
 
@@ -19,8 +20,8 @@ from workers.trial import BACKENDS, run_trial
 class Recorder(PlanFollower):
     """The plan follower, keeping the context it was given."""
 
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self.context = dict(context)
+    def reset(self, context: PolicyContext) -> None:
+        self.context = context
         super().reset(context)
 
 
@@ -28,8 +29,15 @@ def test_a_trial_returns_an_outcome_and_a_readable_mcap() -> None:
     spec = make_spec("tangerine", seed=5, randomization={"pose_jitter_m": 0.005})
     policy = Recorder(0.7)
     outcome, mcap = run_sim_trial(spec, policy)
-    assert set(policy.context) == {"spec", "env", "plan", "dt"}
-    assert policy.context["spec"] is spec and policy.context["dt"] == pytest.approx(0.02)
+    ctx = policy.context
+    assert isinstance(ctx, PolicyContext) and not hasattr(ctx, "env")  # a policy never sees the env
+    assert ctx.spec is spec and ctx.object == "tangerine" and ctx.dt == pytest.approx(0.02)
+    assert ctx.control_hz == pytest.approx(50.0) and ctx.plan is not None and ctx.station is None
+    env = env_for(spec)
+    assert ctx.observation_space == env.observation_space and ctx.action_space == env.action_space
+    assert ctx.hand is not None and ctx.hand.motor_ranges == env.hand.motor_ranges
+    assert [f.preshape_sign for f in ctx.hand.fingers] == [f.preshape_sign for f in env.hand.fingers]
+    assert ctx.hand.n_taxels == env.hand.n_taxels and ctx.operator_view is not None
     assert mcap is not None
     summary = read_summary(mcap)
     assert summary["metadata"]["key"] == spec.key

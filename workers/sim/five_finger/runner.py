@@ -31,6 +31,7 @@ import numpy as np
 
 from workers.contract import Outcome, TrialSpec
 from workers.errors import PhysicsError, WorkerError
+from workers.policies.context import PolicyContext
 from workers.sim.five_finger.env import HandGraspEnv
 
 HAND_SIM_DEFAULTS: Mapping[str, Any] = {
@@ -75,7 +76,9 @@ def run_hand_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | None]
 
     env = _env((spec.object,), env_kwargs(spec.sim, spec.policy_params))
     obs, info = env.reset(seed=spec.seed, options={"randomization": trial_randomization(spec)})
-    policy.reset({"spec": spec, "dt": env.dt, "observation_size": int(obs.shape[0])})
+    policy.reset(PolicyContext.for_trial(
+        spec, env.dt, observation_space=env.observation_space, action_space=env.action_space
+    ))
     data, scene = env.data, env.scene
     lift_clear, steps = env.lift_height_m, env.episode_steps
     ret, max_h, peak_f = 0.0, 0.0, 0.0

@@ -17,12 +17,14 @@ insertion depth, width), ``noodle``.
 from __future__ import annotations
 
 import json
+import math
 from collections import OrderedDict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.contract import Outcome, TrialSpec
+from workers.policies.context import PolicyContext
 
 if TYPE_CHECKING:
     from workers.sim.portioning.env import PortioningEnv
@@ -56,7 +58,10 @@ def run_portioning_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes |
     env = portioning_env(spec.object, task.env_kwargs(training=False))
     obs, info = env.reset(seed=spec.seed, options={"new_pile": True})
     tray_before = float(info["tray_g"])
-    policy.reset({"spec": spec})
+    # One decision per trial (a grasp attempt): no control loop, so no control period.
+    policy.reset(PolicyContext.for_trial(
+        spec, math.inf, observation_space=env.observation_space, action_space=env.action_space
+    ))
     action = np.asarray(policy.act(obs), dtype=np.float64).reshape(4)
     _, _, _, _, step_info = env.step(action)
     grasp = env.last_grasp

@@ -20,6 +20,7 @@ import numpy as np
 
 from workers.contract import Outcome, TrialSpec
 from workers.errors import WorkerError
+from workers.policies.context import PolicyContext
 from workers.sim.catalog import get_object
 from workers.sim.soft_hand.episode import EPISODE_DEFAULTS, EpisodeRecord, run_bump, run_handover
 from workers.sim.soft_hand.scene import SoftHandScene
@@ -95,7 +96,7 @@ def run_handover_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes | N
     scene = scene_for(spec.object, spec.object_overrides, timestep)
     rng = np.random.default_rng(spec.seed)
     settings = episode_settings(spec)
-    policy.reset({"spec": spec, "dt": 1.0 / settings["imu_rate_hz"]})
+    policy.reset(PolicyContext.for_trial(spec, 1.0 / settings["imu_rate_hz"]))  # one IMU sample a step
     bump = False
     if trajectory is not None:
         from workers.sim.soft_hand.table import run_table
