@@ -86,7 +86,9 @@ def run(quick: bool) -> dict[str, Any]:
 
     policy = SVRPolicy(staged, {})
     obs, _ = env.reset(seed=0)
-    policy.reset({"env": u, "plan": u.plan, "dt": u.dt})
+    from workers.sim.context import produce_context
+
+    policy.reset(produce_context(u))
     for _ in range(round(u.plan.phase("approach").end_s / u.dt) + 1):
         policy.act(obs)  # past the planned approach: every timed act runs the SVR
 

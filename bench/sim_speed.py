@@ -33,10 +33,11 @@ CLOSURE = 0.7
 def _record(env: Any) -> tuple[list[Any], list[tuple[Any, Any, Any]]]:
     """Actions of the standard trial and the controls/mount poses they produced."""
     from workers.policies.plan_follower import PlanFollower
+    from workers.sim.context import produce_context
 
     follower = PlanFollower(CLOSURE)
     obs, _ = env.reset(seed=0)
-    follower.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    follower.reset(produce_context(env))
     actions, drive = [], []
     d = env.data
     for _ in range(env.max_steps):

@@ -16,10 +16,12 @@ import numpy as np
 import pytest
 
 from workers.demonstrations.demoset import DemonstrationSet
+from workers.policies.context import PolicyContext
 from workers.policies.impedance import gentle, mean_trial_force
 from workers.policies.svr import STAGE_OVERRUN, load_model, svr
 from workers.policies.svr_model import InputScaling, SVRFit, fit_rbf
 from workers.sim.plan import PHASES, make_plan
+from workers.stations.context import TargetCommand
 
 DT = 0.02
 # steps per phase: approach, grasp, lift, transport, place, release
@@ -117,7 +119,7 @@ def test_placement_runs_on_until_the_wrist_is_down() -> None:
     def stage_after(height_in_place: float, t_end: float) -> list[tuple[float, str]]:
         policy = svr({}, svr.fit([ds], object_id="navel_orange", policy_params={}, train={"max_samples": 300},
                                  seed=0))
-        policy.reset({"env": None, "plan": plan, "dt": DT})
+        policy.reset(PolicyContext(spec=None, object="navel_orange", dt=DT, plan=plan, targets_to_action=TargetCommand))
         seen = []
         t = plan.phase("approach").end_s
         while t < t_end:

@@ -10,6 +10,7 @@ import pytest
 from workers.contract import TrialSpec
 from workers.errors import WorkerError
 from workers.policies import POLICIES
+from workers.policies.context import PolicyContext
 from workers.policies.rlmp import read_meta, rlmp_fixed_torque, rlmp_qlearning, rlmp_sarsa
 from workers.training.rl import LocalSession, RLJob
 from workers.training.tabular import TabularConfig, td_update
@@ -80,7 +81,7 @@ def test_the_per_object_baseline_grips_each_object_with_its_own_mean_and_command
     artifact = rlmp_fixed_torque.train_rl(LocalSession(_job()))
     meta = read_meta(artifact)
     policy = rlmp_fixed_torque({"per_object": True}, artifact)
-    assert policy.controller.start({"object": "rubber_doll"}) == pytest.approx(meta["objects"]["rubber_doll"]["tau0"])
+    assert policy.controller.start(PolicyContext(spec=None, object="rubber_doll", dt=0.02)) == pytest.approx(meta["objects"]["rubber_doll"]["tau0"])
     with pytest.raises(WorkerError, match="unknown key 'per_objet'"):
         rlmp_fixed_torque({"per_objet": True}, artifact)
     learned = rlmp_qlearning({}, rlmp_qlearning.train_rl(LocalSession(_job())))

@@ -12,6 +12,7 @@ from gymnasium.utils.env_checker import check_env
 import workers.sim  # registers the id
 from workers.errors import WorkerError
 from workers.policies.plan_follower import PlanFollower
+from workers.sim.context import produce_context
 from workers.sim.env import ProduceGraspEnv
 
 RANDOM = {"pose_jitter_m": 0.01, "yaw_jitter_deg": 20.0, "size_variation": 0.1,
@@ -72,7 +73,7 @@ def test_reach_then_lift_reward_is_shaped_like_seed_002() -> None:
     assert r == pytest.approx(-0.1 * env.palm_object_distance())  # far: penalise the distance
     follower = PlanFollower(0.7)
     obs, _ = env.reset(seed=0)
-    follower.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    follower.reset(produce_context(env))
     rewards = []
     for _ in range(int(2.8 / env.dt)):  # through the lift
         obs, r, *_ = env.step(follower.act(obs))
@@ -85,7 +86,7 @@ def test_reach_then_lift_reward_is_shaped_like_seed_002() -> None:
 def _rollout(env: ProduceGraspEnv, seed: int, randomization: dict | None = None) -> np.ndarray:
     follower = PlanFollower(0.7)
     obs, _ = env.reset(seed=seed, options={"randomization": randomization})
-    follower.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    follower.reset(produce_context(env))
     rows = []
     for _ in range(150):  # 3 s: approach, grasp, lift
         obs, *_ = env.step(follower.act(obs))

@@ -7,6 +7,7 @@ import json
 import numpy as np
 import pytest
 
+from workers.policies.context import PolicyContext
 from workers.sim.soft_hand.imu import (
     ContactDetector,
     ImuSample,
@@ -16,6 +17,9 @@ from workers.sim.soft_hand.imu import (
     window_vector,
 )
 from workers.sim.soft_hand.zones import BUMPS, DEMO_DIRECTIONS, ZONES, zone
+
+# What the soft-hand runner gives a policy outside a trial: the IMU's period, nothing of the sim.
+HANDOVER_CONTEXT = PolicyContext(spec=None, object="tennis_ball", dt=1.0 / 60.0)
 
 
 def _sample(t: float, tip_acc: np.ndarray | None = None, flex_dps: float = 0.0) -> ImuSample:
@@ -79,13 +83,13 @@ def test_policy_rejects_a_tap_from_above_and_grasps_otherwise() -> None:
     spike[1] = (0.0, 0.0, 1.0)
     for flex, expect in ((40.0, "reject"), (-5.0, "primitive")):
         policy = touch_primitives({}, art)
-        policy.reset({})
+        policy.reset(HANDOVER_CONTEXT)
         answers = [policy.act(_sample(k / 60, spike if k == 20 else None, flex if 19 <= k <= 22 else 0.0)
                               .as_observation()) for k in range(60)]
         decided = [a for a in answers if a]
         assert len(decided) == 1 and expect in decided[0]
     baseline = touch_close({}, None)
-    baseline.reset({})
+    baseline.reset(HANDOVER_CONTEXT)
     out = [baseline.act(_sample(k / 60, spike if k == 20 else None).as_observation()) for k in range(60)]
     assert [a["primitive"] for a in out if a] == ["close_in_place"]
     with pytest.raises(Exception, match="did you mean 'reject_dps'"):
@@ -154,7 +158,7 @@ def test_a_phone_touched_at_a_fingertip_needs_the_primitive() -> None:
     outcomes = {}
     for name, prims in (("primitive", primitive), ("in_place", None)):
         policy = TouchPolicy({}, prims)
-        policy.reset({})
+        policy.reset(HANDOVER_CONTEXT)
         rec = run_handover(phone, ZONES["D4"], policy, np.random.default_rng(2))
         assert rec.triggered
         outcomes[name] = rec.held_after_hit
@@ -168,7 +172,7 @@ def test_a_table_grasp_moves_the_hand_until_the_touch_triggers_it() -> None:
     from workers.sim.soft_hand.table import run_table
 
     policy = TouchPolicy({}, None)
-    policy.reset({})
+    policy.reset(HANDOVER_CONTEXT)
     rec = run_table(SoftHandScene(get_object("tennis_ball")), "vertical", 0.115, policy,
                     np.random.default_rng(0), {"hold_s": 1.0})
     assert rec.triggered and rec.contact_at_s is not None and rec.decided_at_s is not None
