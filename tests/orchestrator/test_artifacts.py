@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.artifacts import ArtifactError, ArtifactStore, order_jobs
-from workers.trial import TrainingJob
+from orchestrator.store.artifacts import ArtifactError, ArtifactStore, order_jobs
+from workers.contract import TrainingJob
 
 
 def job(key: str, deps: tuple[str, ...] = (), kind: str = "fit") -> TrainingJob:
@@ -103,7 +103,7 @@ def test_train_command_runs_once_then_reuses(
     graspcamp_home: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """`graspcamp train` in process (real sim demonstrations, real fits), then `artifacts list`."""
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     spec = tmp_path / "camp.yaml"
     spec.write_text(CAMPAIGN)
@@ -125,8 +125,8 @@ def test_train_command_runs_once_then_reuses(
     assert mtimes == {p.name: p.stat().st_mtime_ns for p in (graspcamp_home / "artifacts").glob("*.bin")}
 
     with pytest.raises(SystemExit):
-        main(["artifacts", "list", "--campaign", "cli-train", "--json"])
-    rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+        main(["artifacts", "list", "--campaign", "cli-train", "--format", "json"])
+    rows = json.loads(capsys.readouterr().out)
     assert {r["key"] for r in rows} == {i.key for i in infos}
     with pytest.raises(SystemExit):
         main(["artifacts", "list"])
@@ -139,7 +139,7 @@ def test_train_command_runs_once_then_reuses(
 
 def test_train_command_bad_spec_is_one_line(tmp_path: Path, graspcamp_home: Path,
                                             capsys: pytest.CaptureFixture[str]) -> None:
-    from orchestrator.cli import main
+    from orchestrator.cli.main import main
 
     spec = tmp_path / "bad.yaml"
     spec.write_text(CAMPAIGN.replace("svr-v1", "svr-vv1"))

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.store import EXPORT_COLUMNS, Store
+from orchestrator.store.sqlite import EXPORT_COLUMNS, Store
 from tests.conftest import TEST_STATION
 from tests.orchestrator.test_resume import cli, counts, spawn_run, write_spec
 
@@ -78,7 +78,7 @@ def test_list_watch_cancel_resume(
     # a campaign that never ran: cancel it, then resume undoes the cancel
     spec = write_spec(tmp_path / "c.yaml", name="cancel-me", trials=3)
     with Store() as store:
-        from orchestrator.prepare import prepare_campaign
+        from orchestrator.run.prepare import prepare_campaign
 
         prepare_campaign(store, spec)
     assert cli("cancel", "cancel-me") == 0
@@ -157,6 +157,6 @@ def test_a_local_ray_that_times_out_starting_is_one_clear_line(
     monkeypatch.setattr(ray, "is_initialized", lambda: False)
     monkeypatch.setattr(ray, "init", slow_start)
     spec = write_spec(tmp_path / "t.yaml", name="slowray", trials=1)
-    assert cli("run", str(spec), "-q", "--no-report") == 2
+    assert cli("run", str(spec), "-q", "--no-report") == 1  # a runtime failure, not bad input
     err = capsys.readouterr().err
     assert "the local Ray did not start" in err and "Traceback" not in err

@@ -17,7 +17,7 @@ import pytest
 
 from tests.conftest import TEST_STATION
 from tests.workers.stations.harness import ConsoleThread, EmulatorProcess
-from workers.trial import TrialSpec
+from workers.contract import TrialSpec
 
 pytestmark = pytest.mark.slow
 
@@ -36,7 +36,7 @@ def station_spec(campaign: str, i: int, **kw: Any) -> TrialSpec:
 
 @pytest.fixture
 def store(graspcamp_home: Path) -> Iterator[Any]:
-    from orchestrator.store import Store
+    from orchestrator.store.sqlite import Store
 
     with Store() as s:
         yield s
@@ -87,7 +87,7 @@ class NoteWatcher:
         self._thread.start()
 
     def _watch(self, path: Path, campaign: str) -> None:
-        from orchestrator.store import Store
+        from orchestrator.store.sqlite import Store
 
         with Store(path) as store:
             while not self._stop.wait(0.05):
@@ -107,9 +107,10 @@ def _create(store: Any, name: str, specs: list[TrialSpec]) -> None:
     store.create_campaign(name, spec_hash="h", spec_yaml=f"name: {name}\n", trials=specs, retries=0)
 
 
-def run_bounded(store: Any, name: str, limit_s: float = 60.0) -> Any:
-    """run_campaign, stopped at once after ``limit_s`` so a broken station cannot hang the suite."""
-    from orchestrator.scheduler import StopSignal, run_campaign
+def run_bounded(store: Any, name: str, limit_s: float = 240.0) -> Any:
+    """run_campaign, stopped at once after ``limit_s`` so a broken station cannot hang the suite
+    (generous: a loaded 2-core machine runs these trials several times slower)."""
+    from orchestrator.run.scheduler import StopSignal, run_campaign
 
     stop = StopSignal()
     timer = threading.Timer(limit_s, stop.set_immediate)

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from orchestrator.store import (
+from orchestrator.store.sqlite import (
     EXPORT_COLUMNS,
     CampaignBusyError,
     CampaignExistsError,
@@ -20,7 +20,7 @@ from orchestrator.store import (
     UnknownCampaignError,
     UnknownTrialError,
 )
-from workers.trial import Outcome, TrainingJob, TrialResult, TrialSpec
+from workers.contract import Outcome, TrainingJob, TrialResult, TrialSpec
 
 
 def make_specs(campaign: str, n: int, *, policy: str = "noop", backend: str = "null") -> list[TrialSpec]:

@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 from scipy import stats
 
-from orchestrator.artifacts import ArtifactStore, run_jobs_in_process
+from orchestrator.store.artifacts import ArtifactStore, run_jobs_in_process
 from workers.contract import TrainingJob, TrialSpec
 from workers.demonstrations.demoset import DemonstrationSet
 from workers.policies import POLICIES
