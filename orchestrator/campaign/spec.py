@@ -54,7 +54,7 @@ from pydantic import (
 )
 
 from orchestrator.campaign.errors import SpecError, SpecIssue
-from workers.sim import catalog
+from workers.sim import catalog, randomize, settings
 
 NAME_PATTERN = r"^[A-Za-z][A-Za-z0-9_-]{0,63}$"
 CAMPAIGN_NAME_PATTERN = r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,63}$"
@@ -186,9 +186,9 @@ class Randomization(_Model):
     """Per-trial variation. A block or a training section may override any field, and a
     condition axis named like a field sets it per trial."""
 
-    pose_jitter_m: Annotated[float, Strict(), Field(ge=0, le=0.1)] = 0.005
+    pose_jitter_m: Annotated[float, Strict(), Field(ge=0, le=randomize.MAX_POSE_JITTER_M)] = randomize.DEFAULT_POSE_JITTER_M
     """Uniform jitter of the object's placement on the table (metres, each of x and y)."""
-    yaw_jitter_deg: Annotated[float, Strict(), Field(ge=0, le=180)] = 0.0
+    yaw_jitter_deg: Annotated[float, Strict(), Field(ge=0, le=randomize.MAX_YAW_JITTER_DEG)] = 0.0
     """Uniform jitter of the object's yaw (degrees)."""
     size_variation: Fraction = 0.0
     """Biological size variation: relative half-width of a uniform scale of size_m."""
@@ -355,9 +355,9 @@ class Sim(_Model):
     """Simulation settings; a condition axis named like a field sets it per trial.
     Unset optional fields are left to the simulator's defaults."""
 
-    duration_s: Annotated[float, Strict(), Field(gt=0, le=600)] = 8.0
-    timestep_s: Annotated[float, Strict(), Field(gt=0, le=0.05)] = 0.002
-    control_hz: Annotated[float, Strict(), Field(gt=0, le=10_000)] = 50.0
+    duration_s: Annotated[float, Strict(), Field(gt=0, le=600)] = settings.DEFAULT_DURATION_S
+    timestep_s: Annotated[float, Strict(), Field(gt=0, le=0.05)] = settings.DEFAULT_TIMESTEP_S
+    control_hz: Annotated[float, Strict(), Field(gt=0, le=10_000)] = settings.DEFAULT_CONTROL_HZ
     max_lin_speed: PosFloat | None = None
     """Wrist linear speed at full action (m/s)."""
     max_ang_speed: PosFloat | None = None

@@ -98,7 +98,7 @@ class _Episodes:
     """The training envs (one per object, built once) and the episode loop."""
 
     def __init__(self, job: Any) -> None:
-        from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS
+        from workers.sim.settings import RUNNER_SETTINGS, SIM_DEFAULTS
 
         # The env's own settings; the trial runner's (early_stop) are not the env's.
         merged = {**SIM_DEFAULTS, **dict(job.sim)}

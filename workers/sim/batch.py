@@ -30,7 +30,8 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from workers.errors import WorkerError
-from workers.sim.runner import RUNNER_SETTINGS, policy_scene, sim_settings, trial_randomization
+from workers.sim.runner import policy_scene, sim_settings, trial_randomization
+from workers.sim.settings import RUNNER_SETTINGS
 
 if TYPE_CHECKING:
     from workers.contract import TrialSpec

@@ -50,6 +50,13 @@ from workers.sim.scene import (
     contact_solref,
     euler_quat,
 )
+from workers.sim.settings import (
+    DEFAULT_CONTROL_HZ,
+    DEFAULT_DURATION_S,
+    DEFAULT_MAX_ANG_SPEED,
+    DEFAULT_MAX_LIN_SPEED,
+    DEFAULT_TIMESTEP_S,
+)
 
 MAX_LAG_M = 0.015  # mount ahead of the hand: with the weld's ~5 kN/m, at most ~75 N of push
 MAX_OBJECT_SPEED = 20.0  # m/s: nothing in a grasp trial moves this fast
@@ -75,7 +82,8 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
         object_overrides: field -> value replacements for the catalog entry.
         randomization: see :class:`~workers.sim.randomize.Randomization`; may be
             replaced per episode with ``reset(options={"randomization": {...}})``.
-        duration_s: episode length (truncation), s.
+        duration_s: episode length (truncation), s; the defaults are
+            :mod:`workers.sim.settings`'s (a trial's, except ``reward``: RL's here).
         timestep_s: physics step, s.
         control_hz: env steps per second (physics substeps = 1 / (hz * timestep)).
         reward: ``reach_lift`` (seed 002), ``lift``, ``none``, or a callable(env).
@@ -94,13 +102,13 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
         object_overrides: Mapping[str, Any] | None = None,
         randomization: Mapping[str, Any] | Randomization | None = None,
         *,
-        duration_s: float = 6.0,
-        timestep_s: float = 0.002,
-        control_hz: float = 50.0,
+        duration_s: float = DEFAULT_DURATION_S,
+        timestep_s: float = DEFAULT_TIMESTEP_S,
+        control_hz: float = DEFAULT_CONTROL_HZ,
         reward: str | RewardFn = "reach_lift",
         reward_epsilon_m: float | None = None,
-        max_lin_speed: float = 0.3,
-        max_ang_speed: float = 2.0,
+        max_lin_speed: float = DEFAULT_MAX_LIN_SPEED,
+        max_ang_speed: float = DEFAULT_MAX_ANG_SPEED,
         plan: Mapping[str, Any] | PlanOptions | None = None,
         hand: Hand | None = None,
         scene_config: SceneConfig | None = None,

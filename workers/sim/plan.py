@@ -28,13 +28,13 @@ from numpy.typing import ArrayLike
 
 from workers.errors import WorkerError
 from workers.sim.hands import Hand, ReflexHand
+from workers.sim.settings import DEFAULT_DURATION_S
 
 PHASES = ("approach", "grasp", "lift", "transport", "place", "release")
-# Fractions of the trial per phase (6 s: 1.0, 1.0, 0.8, 1.2, 0.8, 1.2 s).
+# Relative phase durations, scaled to fill the trial (a 6-s trial: 1.0, 1.0, 0.8, 1.2, 0.8, 1.2 s).
 DEFAULT_TIMING: Mapping[str, float] = {
     "approach": 1.0, "grasp": 1.0, "lift": 0.8, "transport": 1.2, "place": 0.8, "release": 1.2,
 }
-DEFAULT_DURATION_S = 6.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -5,7 +5,11 @@ mapping; ``sample(rng)`` draws one :class:`Draw` in a fixed order (every value
 is drawn even when its range is a point), so the same seed always gives the
 same draw whatever else changes.
 
-The field names are the campaign spec's (``orchestrator.campaign.spec.Randomization``).
+The field names are the campaign spec's (``orchestrator.campaign.spec.Randomization``),
+which reads its bounds and its one non-zero default from here: a campaign that
+says nothing jitters the placement by ``DEFAULT_POSE_JITTER_M``. A worker's
+``Randomization`` varies only what it is given (a field left out stays 0, so an
+env built without one, or a hand-built trial, varies nothing it was not told to).
 """
 
 from __future__ import annotations
@@ -21,6 +25,12 @@ import numpy as np
 from workers.errors import WorkerError
 from workers.sim.catalog import ObjectSpec
 
+DEFAULT_POSE_JITTER_M = 0.005
+"""A campaign's placement jitter (m, each of x and y) when its ``randomization`` does not say."""
+MAX_POSE_JITTER_M = 0.1
+MAX_YAW_JITTER_DEG = 180.0
+_MAXIMA = {"pose_jitter_m": MAX_POSE_JITTER_M, "yaw_jitter_deg": MAX_YAW_JITTER_DEG}
+
 
 class RandomizationError(WorkerError):
     """A campaign's ``randomization`` mapping is malformed."""
@@ -31,8 +41,8 @@ class Randomization:
     """What varies from trial to trial (the campaign spec's ``randomization``).
 
     Attributes:
-        pose_jitter_m: object x/y offset, uniform in [-j, j] each.
-        yaw_jitter_deg: object yaw about the vertical, uniform in [-j, j].
+        pose_jitter_m: object x/y offset, uniform in [-j, j] each (j <= ``MAX_POSE_JITTER_M``).
+        yaw_jitter_deg: object yaw about the vertical, uniform in [-j, j] (j <= 180).
         size_variation: relative half-width of a uniform scale of the size
             (mass follows at fixed density: biological size variation).
         mass_variation: relative half-width of a uniform scale of the mass.
@@ -67,6 +77,8 @@ class Randomization:
                 values[key] = _range(key, value, positive=key == "density_scale")
             else:
                 values[key] = _nonneg(key, value)
+                if values[key] > _MAXIMA.get(key, math.inf):
+                    raise RandomizationError(f"randomization.{key}: at most {_MAXIMA[key]}, got {value!r}")
         for key in ("size_variation", "mass_variation", "friction_variation"):
             if values.get(key, 0.0) >= 1.0:
                 raise RandomizationError(f"randomization.{key}: must be < 1 (a relative half-width)")

@@ -5,8 +5,8 @@ and sim settings, resets it with the trial's seed and randomization, hands the
 policy its context, steps until the trial's duration, scores the outcome on
 Table II's scales and returns it with the trial's MCAP log.
 
-Sim settings (``spec.sim``; a condition value with the same key overrides):
-``duration_s`` (6), ``timestep_s`` (0.002), ``control_hz`` (50), ``max_lin_speed``,
+Sim settings (``spec.sim``; a condition value with the same key overrides; defaults in
+:mod:`workers.sim.settings`): ``duration_s`` (8), ``timestep_s`` (0.002), ``control_hz`` (50), ``max_lin_speed``,
 ``max_ang_speed``, ``reward``, ``reward_epsilon_m``, ``plan`` (PlanOptions
 fields), ``early_stop`` (true: a decided trial stops early, see
 :mod:`workers.sim.early_stop`; its outcome is the full-length run's and its MCAP
@@ -30,18 +30,11 @@ from workers.contract import Outcome, TrialSpec
 from workers.errors import WorkerError
 from workers.registry import Registry
 from workers.sim.randomize import Randomization
+from workers.sim.settings import RUNNER_SETTINGS, SIM_DEFAULTS
 
 if TYPE_CHECKING:
     from workers.sim.env import ProduceGraspEnv
 
-SIM_DEFAULTS: Mapping[str, Any] = {
-    "duration_s": 6.0, "timestep_s": 0.002, "control_hz": 50.0, "max_lin_speed": 0.3,
-    # A trial is scored, not rewarded: "none" spares the reward's per-step cost.
-    "max_ang_speed": 2.0, "reward": "none", "reward_epsilon_m": None, "plan": None,
-    "early_stop": True,
-}
-# Settings of the runner, not of the env (not passed to ProduceGraspEnv, not in its cache key).
-RUNNER_SETTINGS = frozenset({"early_stop"})
 RANDOMIZATION_KEYS = frozenset(f.name for f in fields(Randomization))
 ENV_CACHE_SIZE = 8
 _ENVS: OrderedDict[str, ProduceGraspEnv] = OrderedDict()

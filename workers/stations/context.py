@@ -77,7 +77,8 @@ def station_plan(
     import math
 
     from workers.sim.catalog import get_object
-    from workers.sim.plan import DEFAULT_DURATION_S, PlanOptions, make_plan
+    from workers.sim.plan import PlanOptions, make_plan
+    from workers.sim.settings import DEFAULT_DURATION_S
 
     inputs = reset_reply.get("plan_inputs")
     if inputs:

@@ -19,6 +19,7 @@ from types import TracebackType
 from typing import TYPE_CHECKING, Any
 
 from workers.errors import StationLostError
+from workers.sim.settings import DEFAULT_DURATION_S
 from workers.stations.faults import TYPE_NAMES
 from workers.stations.lease import StationLease
 from workers.stations.protocol import (
@@ -177,7 +178,7 @@ class TcpStationDriver:
         if not self._reset:
             raise StationRefusedError(f"station {self.name!r}: run before reset")
         dt = float(self._hello["dt"])
-        duration = float(spec.sim.get("duration_s", 6.0))
+        duration = float(spec.sim.get("duration_s", DEFAULT_DURATION_S))
         max_steps = int(MAX_RUN_FACTOR * duration / dt) + 1
         obs = _arrays(self._reset["observation"])
         pose = self._reset.get("object_pose")

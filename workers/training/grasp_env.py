@@ -44,7 +44,7 @@ class SuccessInfo(gym.Wrapper[Any, Any, Any, Any]):
 
 def env_settings(job: RLJob) -> dict[str, Any]:
     """The ``ProduceGraspEnv`` keyword arguments of the job's sim settings."""
-    from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS
+    from workers.sim.settings import RUNNER_SETTINGS, SIM_DEFAULTS
 
     # early_stop is the trial runner's (an episode ends by the env's own rules here)
     settings = {k: v for k, v in job.sim.items() if k in SIM_DEFAULTS and k not in RUNNER_SETTINGS}
