@@ -131,6 +131,15 @@ class PolicyContext:
             )
         return self.targets_to_action
 
+    def nominal_plan(self) -> PrehensilePlan:
+        """``plan``, or a clear error where the scene has none."""
+        if self.plan is None:
+            raise WorkerError(
+                "this policy follows the nominal prehensile move, but its backend gives no plan",
+                hint="run it in the produce-grasping scene or on a station",
+            )
+        return self.plan
+
     @classmethod
     def for_trial(cls, spec: TrialSpec, dt: float, **fields: Any) -> PolicyContext:
         """The context of trial ``spec``: its object, policy parameters and training key, plus ``fields``."""

@@ -126,9 +126,7 @@ class ImpedancePolicy:
         self.reached_at: float | None = None
 
     def reset(self, context: PolicyContext) -> None:
-        if context.plan is None:
-            raise WorkerError("impedance policy: needs a trial with a nominal plan (the produce-grasping scene)")
-        self.plan, self.dt = context.plan, float(context.dt)
+        self.plan, self.dt = context.nominal_plan(), float(context.dt)
         self._to_action = context.controller()
         lo = np.array([r[0] for r in self.plan.motor_ranges])
         hi = np.array([r[1] for r in self.plan.motor_ranges])

@@ -150,7 +150,7 @@ class TorqueGraspPolicy:
 
     def reset(self, context: PolicyContext) -> None:
         self._to_action = context.controller()
-        self.plan = context.plan
+        self.plan = context.nominal_plan()
         self._dt = float(context.dt)
         self.motors = FingerMotors(context.hand)
         self._steps = 0

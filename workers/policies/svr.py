@@ -313,10 +313,8 @@ class SVRPolicy:
     def reset(self, context: PolicyContext) -> None:
         from workers.policies.teleop import object_start
 
-        if context.plan is None:
-            raise WorkerError("svr policy: needs a trial with a nominal plan (the produce-grasping scene)")
         self._to_action = context.controller()
-        self._plan = context.plan
+        self._plan = context.nominal_plan()
         self._t = 0.0
         planned = tuple(self.model.meta.get("planned_phases", ()))
         # planned phases lead the move: the SVR takes over once the last of them ends

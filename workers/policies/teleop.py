@@ -133,9 +133,9 @@ class TeleopPolicy:
     def reset(self, context: PolicyContext) -> None:
         from workers.sim.catalog import get_object
 
-        spec, plan = context.spec, context.plan
-        if spec is None or plan is None:
-            raise WorkerError("teleop: needs a trial with a nominal plan",
+        spec, plan = context.spec, context.nominal_plan()
+        if spec is None:
+            raise WorkerError("teleop: the operator's variability is drawn from a trial's seed: needs a trial",
                               hint="run it through workers.sim.runner.run_sim_trial or on a station")
         self.plan, self.dt = plan, float(context.dt)
         self._to_action = context.controller()

@@ -98,7 +98,7 @@ class GloveOperatorPolicy:
             raise WorkerError("the glove operator watches the produce: its context needs an operator_view (sim)")
         self._to_action = context.controller()
         self._view = context.operator_view
-        self.plan = context.plan
+        self.plan = context.nominal_plan()
         self._dt = float(context.dt)
         self.motors = FingerMotors(context.hand)
         self.glove = GloveSession(self.profile, self.seed, rate_hz=1.0 / self._dt)

@@ -67,7 +67,7 @@ def test_targets_to_action_reaches_a_near_target_in_one_step() -> None:
 
 
 def test_reach_then_lift_reward_is_shaped_like_seed_002() -> None:
-    env = ProduceGraspEnv("navel_orange", reward="reach_lift")
+    env = ProduceGraspEnv("navel_orange", reward="reach_lift", duration_s=6.0)  # lifted by 2.8 s
     env.reset(seed=0)
     _, r, *_ = env.step(env.hold_action())
     assert r == pytest.approx(-0.1 * env.palm_object_distance())  # far: penalise the distance
