@@ -300,3 +300,35 @@ def test_faults_can_be_injected_at_run_time(emulator: Any) -> None:
         d.reset(s)  # trial 1 is fine
         with pytest.raises(StationRefusedError, match="tray missing"):
             d.reset(s)
+
+
+def test_a_policy_gets_the_same_context_on_a_station_as_in_sim(emulator: Any) -> None:
+    """The contract of PolicyContext: the same trial, period, spaces and plan on the emulated
+    station as in sim, and neither backend hands the policy an env."""
+    from workers.policies.context import PolicyContext
+    from workers.sim.runner import run_sim_trial
+
+    class Keeper:
+        def reset(self, context: PolicyContext) -> None:
+            self.context = context
+
+        def act(self, observation: Any) -> Any:
+            return self.context.controller()(self.context.nominal_plan().wrist_target(0.0),
+                                             self.context.nominal_plan().open_target)
+
+    s = spec(seed=3, duration_s=0.5)
+    on_station, in_sim = Keeper(), Keeper()
+    with driver(emulator(), reply_timeout_s=30.0) as d:  # the first reset compiles the scene
+        d.reset(s)
+        d.run(s, on_station, lambda step: None)
+    run_sim_trial(s, in_sim)
+    st, sim = on_station.context, in_sim.context
+    assert type(st) is type(sim) is PolicyContext and not hasattr(st, "env")
+    assert (st.spec, st.object, st.params, st.dt) == (sim.spec, sim.object, sim.params, sim.dt)
+    assert st.station == "emu" and sim.station is None
+    assert st.observation_space is not None and sim.observation_space is not None
+    assert set(st.observation_space.spaces) == set(sim.observation_space.spaces)  # type: ignore[attr-defined]
+    assert st.action_space is not None and st.action_space.shape == sim.action_space.shape  # type: ignore[union-attr]
+    assert [p.name for p in st.nominal_plan().phases] == [p.name for p in sim.nominal_plan().phases]
+    assert [p.end_s for p in st.nominal_plan().phases] == pytest.approx([p.end_s for p in sim.nominal_plan().phases])
+    assert st.nominal_plan().duration_s == pytest.approx(0.5)
