@@ -13,10 +13,12 @@ context carries:
   trial is one decision, as a portioning grasp is), the ``observation_space`` and
   ``action_space`` (None where the scene has no gymnasium env, as the soft hand's);
 - the robot: ``hand``, a :class:`HandDescription` (motors, their ranges, servo
-  gains and torque limits, the fingers' layout), or None where the backend does
-  not know the hand (a station that does not report one);
+  gains and torque limits, the fingers' layout) in the produce-grasping scene;
+  None where the backend does not describe its hand (a station reports none; the
+  other scenes' policies learn their hand from observations);
 - the move: ``plan``, the trial's nominal prehensile move
-  (:class:`~workers.sim.plan.PrehensilePlan`) in the produce-grasping scene, else None;
+  (:class:`~workers.sim.plan.PrehensilePlan`) in the produce-grasping scene and on a
+  station, else None;
 - ``targets_to_action(g_pos_target, f_mot_target)``: the action that takes the
   wrist to a pose and the motors to targets within one control step. In sim it
   starts from the commanded wrist pose (the arm's mount), which the observation
@@ -24,8 +26,11 @@ context carries:
 - ``operator_view``: what a person watching the trial sees that the sensors do
   not (the produce's damage so far), for scripted demonstrators standing in for a
   person; the sim's truth, None on a station. Learned policies must not read it.
-- ``station``: the station's name on a station, else None; ``extras``: scene-specific
-  facts of other scenes (documented by the scene's runner).
+- ``station``: the station's name on a station, else None.
+
+Who builds it: ``workers.sim.context.produce_context`` (the produce-grasping scene,
+its trials and its training rollouts), the five-finger, soft-hand and portioning
+runners, and ``workers.stations.context.station_context``.
 """
 
 from __future__ import annotations
@@ -111,7 +116,6 @@ class PolicyContext:
     targets_to_action: TargetsToAction | None = None
     operator_view: OperatorView | None = None
     station: str | None = None
-    extras: Mapping[str, Any] = field(default_factory=dict)
 
     @property
     def control_hz(self) -> float:
