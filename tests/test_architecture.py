@@ -160,3 +160,16 @@ def test_the_cycle_check_sees_lazy_and_type_checking_imports(tmp_path: Path) -> 
     ]
     (pkg / "sub" / "c.py").write_text("import numpy\n")
     assert cycles(import_graph(tmp_path, ("workers",))) == []
+
+
+# The web routes take the service's state from ``server.py``, which mounts them; the split of
+# the service into routers (its own change) ends this one. Remove the entry with it: the test
+# fails on a listed cycle that is gone as on a new one.
+KNOWN_CYCLES = [["orchestrator.service.server", "orchestrator.service.web", "orchestrator.service.web.api"]]
+
+
+def test_no_import_cycle_between_modules_of_orchestrator() -> None:
+    graph = import_graph(ROOT, ("orchestrator",))
+    assert "orchestrator.campaign.spec" in graph  # the walk found the package
+    found = cycles(graph)
+    assert found == KNOWN_CYCLES, [describe(graph, c) for c in found if c not in KNOWN_CYCLES]
