@@ -32,11 +32,12 @@ CLOSURE = 0.7
 
 def _record(env: Any) -> tuple[list[Any], list[tuple[Any, Any, Any]]]:
     """Actions of the standard trial and the controls/mount poses they produced."""
-    from workers.sim.plan import PlanFollower
+    from workers.policies.plan_follower import PlanFollower
+    from workers.sim.context import produce_context
 
     follower = PlanFollower(CLOSURE)
     obs, _ = env.reset(seed=0)
-    follower.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    follower.reset(produce_context(env))
     actions, drive = [], []
     d = env.data
     for _ in range(env.max_steps):
@@ -51,9 +52,9 @@ def run(quick: bool) -> dict[str, Any]:
     import mujoco
 
     from bench.reporting import machine, summarize
-    from workers.sim.plan import PlanFollower
+    from workers.contract import TrialSpec
+    from workers.policies.plan_follower import PlanFollower
     from workers.sim.runner import env_for, run_sim_trial
-    from workers.trial import TrialSpec
 
     spec = TrialSpec(
         key="bench-sim-speed", campaign="bench", spec_hash="-", block="bench", policy="plan",

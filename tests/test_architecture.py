@@ -1,5 +1,6 @@
 """The arrows of DESIGN.md: ``workers`` and ``results`` never import ``orchestrator``,
-and never each other, counting imports inside functions and under TYPE_CHECKING."""
+and never each other, and no two of their modules import each other in a cycle; every
+check counts imports inside functions and under TYPE_CHECKING."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 FORBIDDEN = {"workers": {"orchestrator", "results"}, "results": {"orchestrator", "workers"}}
+ACYCLIC = ("workers", "results")
 
 
 def imported_packages(path: Path) -> set[tuple[int, str]]:
@@ -132,6 +134,11 @@ def describe(graph: dict[str, dict[str, int]], component: list[str]) -> list[str
     """The imports that close ``component``: ``module:line -> module``."""
     members = set(component)
     return [f"{m}:{line} -> {t}" for m in component for t, line in sorted(graph[m].items()) if t in members]
+
+
+def test_no_import_cycles_in_workers_and_results() -> None:
+    graph = import_graph(ROOT, ACYCLIC)
+    assert [describe(graph, c) for c in cycles(graph)] == []
 
 
 def test_the_cycle_check_sees_lazy_and_type_checking_imports(tmp_path: Path) -> None:

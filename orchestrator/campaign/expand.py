@@ -59,7 +59,7 @@ from orchestrator.campaign.models import Block, CampaignFields, Randomization, S
 from orchestrator.campaign.plan import Plan
 from orchestrator.campaign.spec import CampaignSpec
 from orchestrator.campaign.sweeps import resolve, variant_names
-from workers.trial import TrainingJob, TrialSpec, condition_label
+from workers.contract import TrainingJob, TrialSpec, condition_label
 
 # What a cell's trials need besides the cell: policy params, overrides, randomization, sim.
 _CellContext = tuple[Mapping[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]

@@ -13,7 +13,7 @@ over its ``train.objects`` (in spec order), with params ``{"policy_params",
 "objects", "object_overrides", "hyper" (the spec's train.params), "randomization",
 "sim", "seed", "resources"}`` and seed ``train.seed``; its resources are not
 hashed (they change where it runs, not what it learns). Job keys also hash
-``workers.policies.training.TRAINING_CODE_VERSION`` and the engine versions
+``workers.training.jobs.TRAINING_CODE_VERSION`` and the engine versions
 (``workers.provenance.engine_versions``),
 so changed training code never reuses old artifacts. ``TrialSpec.training_key``
 is the trial's fit key.
@@ -26,9 +26,9 @@ from typing import Any
 from orchestrator.campaign.keys import KEY_HEX, digest, seeds
 from orchestrator.campaign.models import CampaignFields, Randomization
 from orchestrator.campaign.plan import Plan
-from workers.policies.training import TRAINING_CODE_VERSION
+from workers.contract import TrainingJob
 from workers.provenance import engine_versions
-from workers.trial import TrainingJob
+from workers.training.jobs import TRAINING_CODE_VERSION
 
 
 class TrainingJobs:

@@ -14,7 +14,7 @@ from rich.table import Table
 from orchestrator.cli.options import DataFormat, FormatOption
 
 if TYPE_CHECKING:
-    from workers.trial import TrainingJob
+    from workers.contract import TrainingJob
 
 
 # Added to the app by orchestrator.cli.app.build_app.

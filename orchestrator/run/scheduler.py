@@ -58,7 +58,7 @@ from orchestrator.run.training_graph import Failure, TrainingGraph
 
 if TYPE_CHECKING:
     from orchestrator.store.sqlite import PendingTrial, Store
-    from workers.trial import TrainingJob, TrialResult
+    from workers.contract import TrainingJob, TrialResult
 
 __all__ = ["RunSummary", "StopSignal", "connect_ray", "run_campaign"]  # re-exported: callers import the run from here
 
@@ -206,7 +206,7 @@ class _CampaignRun:
 
     @staticmethod
     def _synthetic_error(spec: PendingTrial, message: str, trace: str = "") -> TrialResult:
-        from workers.trial import TrialResult
+        from workers.contract import TrialResult
 
         return TrialResult(spec.key, "errored", error=message, traceback=trace or message)
 
@@ -304,7 +304,7 @@ class _CampaignRun:
         no attempt counted) and waits, like every other trial of that station, for a node
         that offers it again.
         """
-        from workers.trial import TrialResult
+        from workers.contract import TrialResult
 
         now = time.monotonic()
         for ref, task in list(self.inflight.items()):
@@ -349,7 +349,7 @@ class _CampaignRun:
 
     def _interrupt(self, task: _Task, reason: str) -> None:
         """Re-queue a task's trials without counting an attempt (a node's loss, not theirs)."""
-        from workers.trial import TrialResult
+        from workers.contract import TrialResult
 
         if task.station:
             self.gate.lost(task.station, reason)

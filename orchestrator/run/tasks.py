@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
-    from workers.trial import TrainingJob
+    from workers.contract import TrainingJob
 
 
 def run_batch(
@@ -27,7 +27,8 @@ def run_batch(
     import json
     import pickle
 
-    from workers.trial import TrialSpec, run_trials
+    from workers.contract import TrialSpec
+    from workers.trial import run_trials
 
     _note_started()
     specs = [TrialSpec.from_dict(json.loads(s)) for s in spec_jsons]
@@ -89,7 +90,7 @@ def train_rl(job: TrainingJob, sink: object) -> tuple[str, bytes | None, str, st
     """
     import traceback as tb
 
-    from workers.policies.training import rl_job
+    from workers.training.jobs import rl_job
     from workers.training.remote_session import RemoteSession
     from workers.trial import run_training_job
 

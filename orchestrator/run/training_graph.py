@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from orchestrator.store.artifacts import ArtifactStore
     from orchestrator.store.sqlite import PendingTrial, Store
-    from workers.trial import TrainingJob
+    from workers.contract import TrainingJob
 
 # (trial, error message, traceback) of a trial that cannot run because of its training
 Failure = tuple["PendingTrial", str, str]
@@ -41,7 +41,7 @@ class TrainingGraph:
 
     def load(self) -> None:
         """Read the campaign's jobs; those whose artifact exists are done (and tagged)."""
-        from workers.trial import TrainingJob
+        from workers.contract import TrainingJob
 
         for row in self.store.jobs(self.campaign):
             data = json.loads(row["job_json"])

@@ -44,8 +44,8 @@ from typing import Any
 
 from orchestrator.errors import GraspcampError
 from orchestrator.store.durable_files import fsync_dir, write_atomic
+from workers.contract import TrainingJob
 from workers.provenance import software
-from workers.trial import TrainingJob
 
 _KEY_RE = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]{0,199}$")
 

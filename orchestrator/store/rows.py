@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from orchestrator.store.schema import RecordedResult
-    from workers.trial import TrainingJob, TrialSpec
+    from workers.contract import TrainingJob, TrialSpec
 
 
 MEMO_LIMIT = 4096  # mappings remembered at once: a campaign's insert stays constant-memory

@@ -61,7 +61,7 @@ from results.records import EXPORT_COLUMNS
 from results.records import STATES as TRIAL_STATES
 
 if TYPE_CHECKING:
-    from workers.trial import TrainingJob, TrialSpec
+    from workers.contract import TrainingJob, TrialSpec
 
 __all__ = [
     "CAMPAIGN_STATES", "EXPORT_COLUMNS", "TRIAL_STATES", "CampaignBusyError", "CampaignExistsError",
@@ -318,7 +318,7 @@ class Store(Database):
 
     def unfinished_specs(self, campaign: str) -> list[TrialSpec]:
         """TrialSpecs of the pending and running trials, in order (what a resume reruns)."""
-        from workers.trial import TrialSpec
+        from workers.contract import TrialSpec
 
         rows = self._conn().execute(
             "SELECT spec_json FROM trials WHERE campaign = ? AND state IN ('pending', 'running')"

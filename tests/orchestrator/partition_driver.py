@@ -67,7 +67,7 @@ def _status(home: Path) -> dict[str, Any]:
 
 
 def _specs(counts: Path) -> list[Any]:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
     common = {"campaign": "cut", "spec_hash": "h", "block": "main", "policy": "p",
               "policy_type": "noop-v1", "object": "navel_orange"}  # fmt: skip

@@ -32,7 +32,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from workers.trial import Outcome, TrialSpec
+from workers.contract import Outcome, TrialSpec
 
 SETUP_HOOK = "tests.orchestrator.ray_plugins.register"  # Ray wants module.attr, not module:attr
 ROOT = Path(__file__).resolve().parents[2]

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from orchestrator.store.artifacts import ArtifactError, ArtifactStore, order_jobs
-from workers.trial import TrainingJob
+from workers.contract import TrainingJob
 
 
 def job(key: str, deps: tuple[str, ...] = (), kind: str = "fit") -> TrainingJob:

@@ -13,8 +13,8 @@ import pytest
 from orchestrator.run.scheduler import RunSummary, StopSignal, run_campaign
 from orchestrator.store.sqlite import Store
 from tests.conftest import TEST_STATION
+from workers.contract import TrainingJob, TrialSpec
 from workers.mcap_log import read_summary
-from workers.trial import TrainingJob, TrialSpec
 
 pytestmark = pytest.mark.usefixtures("ray_local")
 

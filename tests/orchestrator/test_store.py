@@ -20,7 +20,7 @@ from orchestrator.store.sqlite import (
     UnknownCampaignError,
     UnknownTrialError,
 )
-from workers.trial import Outcome, TrainingJob, TrialResult, TrialSpec
+from workers.contract import Outcome, TrainingJob, TrialResult, TrialSpec
 
 
 def make_specs(campaign: str, n: int, *, policy: str = "noop", backend: str = "null") -> list[TrialSpec]:

@@ -30,17 +30,12 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from workers.errors import WorkerError
-from workers.sim.runner import (
-    RUNNER_SETTINGS,
-    policy_hand,
-    policy_scene,
-    sim_settings,
-    trial_randomization,
-)
+from workers.sim.runner import policy_hand, policy_scene, sim_settings, trial_randomization
+from workers.sim.settings import RUNNER_SETTINGS
 
 if TYPE_CHECKING:
+    from workers.contract import TrialSpec
     from workers.sim.env import ProduceGraspEnv
-    from workers.trial import TrialSpec
 
 # Envs per settings key kept by a worker process: one per trial of a batch.
 POOL_LIMIT = 256

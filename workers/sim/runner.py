@@ -1,12 +1,12 @@
-"""The ``sim`` backend: run one :class:`~workers.trial.TrialSpec` in MuJoCo.
+"""The ``sim`` backend: run one :class:`~workers.contract.TrialSpec` in MuJoCo.
 
 ``run_sim_trial(spec, policy)`` builds (or reuses) the env of the spec's object
 and sim settings, resets it with the trial's seed and randomization, hands the
 policy its context, steps until the trial's duration, scores the outcome on
 Table II's scales and returns it with the trial's MCAP log.
 
-Sim settings (``spec.sim``; a condition value with the same key overrides):
-``duration_s`` (6), ``timestep_s`` (0.002), ``control_hz`` (50), ``max_lin_speed``,
+Sim settings (``spec.sim``; a condition value with the same key overrides; defaults in
+:mod:`workers.sim.settings`): ``duration_s`` (8), ``timestep_s`` (0.002), ``control_hz`` (50), ``max_lin_speed``,
 ``max_ang_speed``, ``reward``, ``reward_epsilon_m``, ``plan`` (PlanOptions
 fields), ``early_stop`` (true: a decided trial stops early, see
 :mod:`workers.sim.early_stop`; its outcome is the full-length run's and its MCAP
@@ -23,25 +23,17 @@ import json
 from collections import OrderedDict
 from collections.abc import Mapping
 from dataclasses import fields
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
+from workers.contract import Outcome, TrialSpec
 from workers.errors import WorkerError, did_you_mean
 from workers.registry import Registry
 from workers.sim.randomize import Randomization
-from workers.trial import Outcome, TrialSpec
+from workers.sim.settings import RUNNER_SETTINGS, SIM_DEFAULTS
 
 if TYPE_CHECKING:
-    from workers.mcap_log import Primitive
     from workers.sim.env import ProduceGraspEnv
 
-SIM_DEFAULTS: Mapping[str, Any] = {
-    "duration_s": 6.0, "timestep_s": 0.002, "control_hz": 50.0, "max_lin_speed": 0.3,
-    # A trial is scored, not rewarded: "none" spares the reward's per-step cost.
-    "max_ang_speed": 2.0, "reward": "none", "reward_epsilon_m": None, "plan": None,
-    "early_stop": True,
-}
-# Settings of the runner, not of the env (not passed to ProduceGraspEnv, not in its cache key).
-RUNNER_SETTINGS = frozenset({"early_stop"})
 RANDOMIZATION_KEYS = frozenset(f.name for f in fields(Randomization))
 ENV_CACHE_SIZE = 8
 _ENVS: OrderedDict[str, ProduceGraspEnv] = OrderedDict()
@@ -161,30 +153,3 @@ def run_sim_trial(
         trial.abort(e)
         raise
     return trial.finish()
-
-
-def scene_primitives(env: ProduceGraspEnv) -> list[Primitive]:
-    """The static scene for the MCAP log: table, object (in its frame), palm (wrist frame)."""
-    from workers.mcap_log import Primitive
-
-    cfg = env.scene.config
-    from workers.sim.scene import TABLE_HALF_XY
-
-    hx, hy = TABLE_HALF_XY
-    obj = env.object
-    ex = obj.half_extents_m
-    shapes: dict[str, Literal["box", "sphere", "cylinder"]] = {
-        "sphere": "sphere", "ellipsoid": "sphere", "box": "box",
-    }
-    shape = shapes.get(obj.shape, "cylinder")
-    prims = [
-        Primitive("table", "box", (2 * hx, 2 * hy, 0.02), position=(0.0, 0.0, cfg.table_z - 0.01),
-                  color=(0.55, 0.42, 0.3, 1.0)),
-        Primitive("object", shape, (2 * ex[0], 2 * ex[1], 2 * ex[2]), frame="object",
-                  color=tuple(obj.rgba)),  # type: ignore[arg-type]
-    ]
-    hand = env.hand
-    palm = getattr(hand, "palm_half", (0.05, 0.04, 0.02))
-    prims.append(Primitive("hand", "box", (2 * palm[0], 2 * palm[1], 2 * palm[2]), frame="wrist",
-                           position=(0.0, 0.0, -palm[2]), color=(0.25, 0.25, 0.28, 1.0)))
-    return prims

@@ -19,9 +19,10 @@ from scipy import stats
 
 from orchestrator.run.local_training import run_jobs_in_process
 from orchestrator.store.artifacts import ArtifactStore
+from workers.contract import TrainingJob, TrialSpec
+from workers.demonstrations.demoset import DemonstrationSet
 from workers.policies import POLICIES
-from workers.policies.demoset import DemonstrationSet
-from workers.trial import TrainingJob, TrialSpec, run_trial
+from workers.trial import run_trial
 
 pytestmark = pytest.mark.slow
 

@@ -11,8 +11,9 @@ from gymnasium.utils.env_checker import check_env
 
 import workers.sim  # registers the id
 from workers.errors import WorkerError
+from workers.policies.plan_follower import PlanFollower
+from workers.sim.context import produce_context
 from workers.sim.env import ProduceGraspEnv
-from workers.sim.plan import PlanFollower
 
 RANDOM = {"pose_jitter_m": 0.01, "yaw_jitter_deg": 20.0, "size_variation": 0.1,
           "mass_variation": 0.1, "friction_variation": 0.1, "density_scale": [1.0, 1.5],
@@ -66,13 +67,13 @@ def test_targets_to_action_reaches_a_near_target_in_one_step() -> None:
 
 
 def test_reach_then_lift_reward_is_shaped_like_seed_002() -> None:
-    env = ProduceGraspEnv("navel_orange", reward="reach_lift")
+    env = ProduceGraspEnv("navel_orange", reward="reach_lift", duration_s=6.0)  # lifted by 2.8 s
     env.reset(seed=0)
     _, r, *_ = env.step(env.hold_action())
     assert r == pytest.approx(-0.1 * env.palm_object_distance())  # far: penalise the distance
     follower = PlanFollower(0.7)
     obs, _ = env.reset(seed=0)
-    follower.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    follower.reset(produce_context(env))
     rewards = []
     for _ in range(int(2.8 / env.dt)):  # through the lift
         obs, r, *_ = env.step(follower.act(obs))
@@ -85,7 +86,7 @@ def test_reach_then_lift_reward_is_shaped_like_seed_002() -> None:
 def _rollout(env: ProduceGraspEnv, seed: int, randomization: dict | None = None) -> np.ndarray:
     follower = PlanFollower(0.7)
     obs, _ = env.reset(seed=seed, options={"randomization": randomization})
-    follower.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    follower.reset(produce_context(env))
     rows = []
     for _ in range(150):  # 3 s: approach, grasp, lift
         obs, *_ = env.step(follower.act(obs))

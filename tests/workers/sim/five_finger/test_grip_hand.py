@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from workers.policies.plan_follower import PlanFollower
+from workers.sim.context import produce_context
 from workers.sim.env import ProduceGraspEnv
 from workers.sim.five_finger.grip_hand import FiveFingerGripHand
 from workers.sim.five_finger.hand import FINGERS
-from workers.sim.plan import PlanFollower
 from workers.sim.scoring import score_trial
 
 PLAN = {"timing": {"approach": 1.8}}  # as campaigns/seed001_rlmp*.yaml
@@ -30,7 +31,7 @@ def test_a_scripted_side_grasp_lifts_the_object_and_only_touching_pads_read_forc
     env = ProduceGraspEnv(obj, hand=FiveFingerGripHand(), plan=PLAN, duration_s=7.0)
     obs, _ = env.reset(seed=0)
     policy = PlanFollower(closure)
-    policy.reset({"env": env, "plan": env.plan, "dt": env.dt})
+    policy.reset(produce_context(env))
     held: list[np.ndarray] = []
     for _ in range(env.max_steps):
         obs, *_ = env.step(policy.act(obs))
