@@ -1,5 +1,6 @@
 """The arrows of DESIGN.md: ``workers`` and ``results`` never import ``orchestrator``,
-and never each other, counting imports inside functions and under TYPE_CHECKING."""
+and never each other, and no two of their modules import each other in a cycle; every
+check counts imports inside functions and under TYPE_CHECKING."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 FORBIDDEN = {"workers": {"orchestrator", "results"}, "results": {"orchestrator", "workers"}}
+ACYCLIC = ("workers", "results")
 
 
 def imported_packages(path: Path) -> set[tuple[int, str]]:
@@ -134,6 +136,11 @@ def describe(graph: dict[str, dict[str, int]], component: list[str]) -> list[str
     return [f"{m}:{line} -> {t}" for m in component for t, line in sorted(graph[m].items()) if t in members]
 
 
+def test_no_import_cycles_in_workers_and_results() -> None:
+    graph = import_graph(ROOT, ACYCLIC)
+    assert [describe(graph, c) for c in cycles(graph)] == []
+
+
 def test_the_cycle_check_sees_lazy_and_type_checking_imports(tmp_path: Path) -> None:
     pkg = tmp_path / "workers"
     (pkg / "sub").mkdir(parents=True)
@@ -155,14 +162,8 @@ def test_the_cycle_check_sees_lazy_and_type_checking_imports(tmp_path: Path) -> 
     assert cycles(import_graph(tmp_path, ("workers",))) == []
 
 
-# The web routes take the service's state from ``server.py``, which mounts them; the split of
-# the service into routers (its own change) ends this one. Remove the entry with it: the test
-# fails on a listed cycle that is gone as on a new one.
-KNOWN_CYCLES = [["orchestrator.service.server", "orchestrator.service.web", "orchestrator.service.web.api"]]
-
-
 def test_no_import_cycle_between_modules_of_orchestrator() -> None:
     graph = import_graph(ROOT, ("orchestrator",))
     assert "orchestrator.campaign.spec" in graph  # the walk found the package
     found = cycles(graph)
-    assert found == KNOWN_CYCLES, [describe(graph, c) for c in found if c not in KNOWN_CYCLES]
+    assert found == [], [describe(graph, c) for c in found]

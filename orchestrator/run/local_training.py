@@ -12,7 +12,8 @@ from collections.abc import Callable, Sequence
 
 from orchestrator.run.training_session import DurableSession
 from orchestrator.store.artifacts import ArtifactStore, order_jobs
-from workers.trial import TrainingJob, run_training_job
+from workers.contract import TrainingJob
+from workers.trial import run_training_job
 
 Progress = Callable[[TrainingJob, str, float], None]
 """``progress(job, state, seconds)`` with state ``cached`` or ``done``."""
@@ -44,7 +45,7 @@ def run_jobs_in_process(
         inputs = {dep: store.get(dep) for dep in job.depends_on}
         session = None
         if job.kind == "rl":  # checkpoints into the store: a killed `graspcamp train` resumes
-            from workers.policies.training import rl_job
+            from workers.training.jobs import rl_job
 
             session = DurableSession(rl_job(job), store)
         data = run_training_job(job, inputs, session)

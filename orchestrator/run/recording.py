@@ -25,7 +25,7 @@ from orchestrator.store.durable_files import fsync_dir, write_atomic
 from orchestrator.store.sqlite import RecordedResult, Store
 
 if TYPE_CHECKING:
-    from workers.trial import TrialResult
+    from workers.contract import TrialResult
 
 
 def trials_dir(store: Store, campaign: str) -> Path:

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from orchestrator.store.artifacts import ArtifactStore
     from orchestrator.store.sqlite import Store
-    from workers.trial import TrainingJob
+    from workers.contract import TrainingJob
 
 log = logging.getLogger(__name__)
 

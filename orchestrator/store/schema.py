@@ -11,7 +11,7 @@ from dataclasses import asdict, dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 if TYPE_CHECKING:
-    from workers.trial import TrialResult
+    from workers.contract import TrialResult
 
 CAMPAIGN_STATES = ("queued", "running", "stopped", "done", "cancelled", "imported")
 

@@ -31,7 +31,7 @@ def main(home: Path, trials: int) -> dict[str, Any]:
     from orchestrator.run.scheduler import RunSummary, run_campaign
     from orchestrator.store.sqlite import Store
     from tests.orchestrator.ray_plugins import register, runtime_env
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
     register()
     cluster = Cluster(initialize_head=True, head_node_args={"num_cpus": 1, "include_dashboard": False})

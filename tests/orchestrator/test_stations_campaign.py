@@ -17,7 +17,7 @@ import pytest
 
 from tests.conftest import TEST_STATION
 from tests.workers.stations.harness import ConsoleThread, EmulatorProcess
-from workers.trial import TrialSpec
+from workers.contract import TrialSpec
 
 pytestmark = pytest.mark.slow
 

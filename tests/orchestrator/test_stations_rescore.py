@@ -9,7 +9,7 @@ import pytest
 
 from orchestrator.run.station_state import RescoreError, rescore, score_history
 from orchestrator.store.sqlite import RecordedResult, Store, UnknownTrialError
-from workers.trial import Outcome, TrialResult, TrialSpec
+from workers.contract import Outcome, TrialResult, TrialSpec
 
 
 def _spec(i: int, **kw: object) -> TrialSpec:

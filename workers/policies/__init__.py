@@ -21,24 +21,29 @@ the implementation):
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
+from workers.policies.context import PolicyContext
 from workers.registry import Registry
 
 if TYPE_CHECKING:
-    from workers.trial import TrialSpec
+    from workers.contract import TrialSpec
 
 POLICIES = Registry("policy", "graspcamp.policies")
 
 
 @runtime_checkable
 class Policy(Protocol):
-    """A grasping policy: reset with the trial's context, then act on observations."""
+    """A grasping policy: reset with the trial's :class:`PolicyContext`, then act on observations.
 
-    def reset(self, context: Mapping[str, Any]) -> None: ...
+    ``act`` takes an observation of ``context.observation_space`` and returns an
+    action of ``context.action_space`` (or, in the produce-grasping scene and on a
+    station, what ``context.targets_to_action`` made; None holds still).
+    """
 
-    def act(self, observation: Mapping[str, Any]) -> Any: ...
+    def reset(self, context: PolicyContext) -> None: ...
+
+    def act(self, observation: Any) -> Any: ...
 
 
 POLICIES.register("noop-v1", "workers.policies.noop:NoopPolicy", training=None)
@@ -89,9 +94,11 @@ POLICIES.register(
 
 # Seed 001 (RLMP): tabular Q-learning / SARSA over tactile grasp states, seeded by
 # data-glove demonstrations, and the fixed-torque baseline (workers/policies/rlmp.py).
-POLICIES.register("rlmp-qlearning-v1", "workers.policies.rlmp:rlmp_qlearning", training="rl")
-POLICIES.register("rlmp-sarsa-v1", "workers.policies.rlmp:rlmp_sarsa", training="rl")
-POLICIES.register("rlmp-fixed-torque-v1", "workers.policies.rlmp:rlmp_fixed_torque", training="rl")
+# They grasp with the five-fingered hand's 5x5-pad variant (``hand``: workers.sim.runner.HANDS).
+POLICIES.register("rlmp-qlearning-v1", "workers.policies.rlmp:rlmp_qlearning", training="rl", hand="five_finger_5x5")
+POLICIES.register("rlmp-sarsa-v1", "workers.policies.rlmp:rlmp_sarsa", training="rl", hand="five_finger_5x5")
+POLICIES.register("rlmp-fixed-torque-v1", "workers.policies.rlmp:rlmp_fixed_torque", training="rl",
+                  hand="five_finger_5x5")
 
 
 def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
@@ -99,3 +106,6 @@ def build_policy(spec: TrialSpec, artifact: bytes | None) -> Policy:
     factory = POLICIES.load(spec.policy_type)
     policy: Policy = factory(spec.policy_params, artifact)
     return policy
+
+
+__all__ = ["POLICIES", "Policy", "PolicyContext", "build_policy"]

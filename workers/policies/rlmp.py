@@ -38,11 +38,14 @@ import base64
 import io
 import json
 from collections.abc import Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError, did_you_mean
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 from workers.policies.rlmp_control import (
     FingerMotors,
     FixedGrip,
@@ -65,9 +68,11 @@ HYPER_DEFAULTS: Mapping[str, Any] = {
     "operators": 8, "demos_per_operator": 10, "total_timesteps": 60, "checkpoint_every": 10,
     "decision_every": 5, "torque_step_nm": 0.15,
     # Stage 3 (optional): the tactile DCNN, on snapshots of this many greedy grasps per object.
-    "dcnn_grasps": 0, "dcnn_taxel_cols": 1, "dcnn_loss": "mse", "dcnn_max_epochs": 300,
+    "dcnn_grasps": 0, "dcnn_taxel_cols": 5, "dcnn_loss": "mse", "dcnn_max_epochs": 300,
 }
-SLIP_STABLE_MM = 5.0  # the hold counts as stable while the object moved less than this in the hand
+HAND = "five_finger_5x5"  # the hand the policies are registered with (workers/policies/__init__.py)
+SLIP_STABLE_MM = 5.0
+DCNN_MIN_PRESSURE_N = 0.05  # a DCNN snapshot needs this much total force on the pads  # the hold counts as stable while the object moved less than this in the hand
 
 
 def _hyper(job_hyper: Mapping[str, Any]) -> dict[str, Any]:
@@ -89,7 +94,8 @@ class _Episodes:
     """The training envs (one per object, built once) and the episode loop."""
 
     def __init__(self, job: Any) -> None:
-        from workers.sim.runner import RUNNER_SETTINGS, SIM_DEFAULTS
+        from workers.sim.runner import make_hand
+        from workers.sim.settings import RUNNER_SETTINGS, SIM_DEFAULTS
 
         # The env's own settings; the trial runner's (early_stop) are not the env's.
         merged = {**SIM_DEFAULTS, **dict(job.sim)}
@@ -97,22 +103,25 @@ class _Episodes:
         self.randomization = dict(job.randomization)
         self.overrides = dict(getattr(job, "object_overrides", {}) or {})
         self._envs: dict[str, Any] = {}
+        self.hand = make_hand(HAND)
 
     def env(self, object_id: str) -> Any:
         from workers.sim.env import ProduceGraspEnv
 
         if object_id not in self._envs:
             self._envs[object_id] = ProduceGraspEnv(
-                object_id, dict(self.overrides.get(object_id) or {}) or None, self.randomization, **self.settings
+                object_id, dict(self.overrides.get(object_id) or {}) or None, self.randomization,
+                hand=self.hand, **self.settings,
             )
         return self._envs[object_id]
 
     def run(self, object_id: str, policy: Any, seed: int) -> Any:
+        from workers.sim.context import produce_context
         from workers.sim.scoring import score_trial
 
         env = self.env(object_id)
         obs, _ = env.reset(seed=seed)
-        policy.reset({"env": env, "plan": env.plan, "dt": env.dt, "object": object_id})
+        policy.reset(produce_context(env, object_id=object_id))
         for _ in range(env.max_steps):
             obs, _, term, trunc, _ = env.step(policy.act(obs))
             if term or trunc:
@@ -131,9 +140,8 @@ class LearningGrip:
         self.ret = 0.0
         self.frames: list[np.ndarray] = []  # the tactile snapshot of every decision (the DCNN's data)
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        self._env = context["env"]
-        self._n = FingerMotors(self._env).n
+    def start(self, context: PolicyContext) -> float:
+        self._n = FingerMotors(context.hand).n
         self._prev: tuple[int, int, float] | None = None  # (state, action, total force)
         self._rel0: np.ndarray | None = None
         self._stable_s = 0.0
@@ -295,6 +303,7 @@ def _train_dcnn(factory: RLMPFactory, state: Mapping[str, Any], hyper: Mapping[s
     meta = {"tables": state["tables"], "objects": state["objects"], "algorithm": factory.algorithm,
             "params": dict(job.policy_params), "hyper": dict(hyper), "baseline_grip_nm": state["baseline_grip_nm"]}
     recorded: list[dict[str, Any]] = []
+    touched: list[dict[str, Any]] = []
     n_fingers = 1
     for i, obj in enumerate(job.objects):
         for g in range(int(hyper["dcnn_grasps"])):
@@ -303,14 +312,26 @@ def _train_dcnn(factory: RLMPFactory, state: Mapping[str, Any], hyper: Mapping[s
             seed = int(np.random.default_rng([int(job.seed), 55, i, g]).integers(2**31))
             out = episodes.run(obj, policy, seed)
             n_fingers = policy.motors.n
-            if out.success and controller._inner is not None:
-                recorded.append({"object": obj, "frames": controller._inner.frames})
+            if controller._inner is None:
+                continue
+            # Snapshots where the pads feel the object (an empty hand says nothing of it).
+            frames = [f for f in controller._inner.frames if float(np.sum(f)) > DCNN_MIN_PRESSURE_N]
+            if frames:
+                touched.append({"object": obj, "frames": frames})
+                if out.success:
+                    recorded.append(touched[-1])
+    # The paper trains on successful grasps; where fewer than two objects have any, on
+    # every grasp whose pads felt the object (recorded as such in the summary).
+    source = "successful grasps"
+    if len({r["object"] for r in recorded}) < 2:
+        recorded, source = touched, "every grasp that touched the object (too few successful grasps)"
     data = snapshots_from_episodes(recorded, list(job.objects), n_fingers, int(hyper["dcnn_taxel_cols"]))
     res = train_dcnn(data, seed=int(job.seed), loss=str(hyper["dcnn_loss"]),
                      max_epochs=int(hyper["dcnn_max_epochs"]), threads=int(getattr(job, "cpus", 1)),
                      on_epoch=lambda e, m: session.log(int(state["epoch"]) + e, {f"dcnn/{k}": v for k, v in m.items()}))
     summary = res.summary()
     summary["grasps_kept"] = len(recorded)
+    summary["snapshots_from"] = source
     summary["image_shape"] = list(data.images.shape[1:])
     summary["state_dict_b64"] = base64.b64encode(res.state_dict).decode()
     return summary
@@ -322,10 +343,15 @@ def _initialise(sets: Mapping[str, Any], cfg: TabularConfig, episodes: _Episodes
     tables: dict[str, Any] = {}
     grips: list[float] = []
     for obj, demos in sets.items():
-        ok = demos.hold_mask()
+        ok, source = demos.hold_mask(), "successful demonstrations"
+        if not ok.any():
+            # No operator got this object all the way: the band comes from the moments their
+            # grip held it still without damaging it (recorded as such in the artifact).
+            ok, source = _stable_undamaged(demos), "stable holds of failed demonstrations"
         if not ok.any():
             raise WorkerError(
-                f"no successful glove demonstration of {obj!r} ({len(demos.demos['success'])} tried)",
+                f"no successful glove demonstration of {obj!r} ({len(demos.demos['success'])} tried), "
+                "and no stable undamaged hold in any of them",
                 hint="raise train.params.demos_per_operator, or check the object's catalog entry",
             )
         band = TactileBand.from_forces(demos.decisions["total_n"][ok])
@@ -334,12 +360,20 @@ def _initialise(sets: Mapping[str, Any], cfg: TabularConfig, episodes: _Episodes
         grips.extend(demos.decisions["grip_nm"][ok].tolist())
         q = (demonstration_table(demos, band, cfg, n_fingers, decision_dt) if cfg.q_init == "demonstrations"
              else initial_table(cfg.q_init))
-        objects[obj] = {"band": [band.low_n, band.high_n], "tau0": tau0,
+        objects[obj] = {"band": [band.low_n, band.high_n], "tau0": tau0, "band_from": source,
                         "demo_success_rate": float(demos.demos["success"].mean()),
                         "demos": len(demos.demos["success"])}
         tables[obj] = q.tolist()
     return {"objects": objects, "tables": tables, "initial_tables": dict(tables),
             "baseline_grip_nm": float(np.mean(grips))}
+
+
+def _stable_undamaged(demos: Any, min_quality: float = 3.0) -> np.ndarray:
+    """Decisions where the object sat still in the hand (slip under ``SLIP_STABLE_MM``, some
+    force on the pads) in demonstrations that did not damage it (Table II quality)."""
+    d = demos.decisions
+    intact = demos.demos["quality"][d["demo"]] >= min_quality
+    return np.asarray(intact & (d["slip_mm"] < SLIP_STABLE_MM) & (d["total_n"] > 0.05), dtype=bool)
 
 
 class _FixedByObject(FixedGrip):
@@ -349,9 +383,8 @@ class _FixedByObject(FixedGrip):
         super().__init__(0.0)
         self.meta = meta
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        spec = context.get("spec")
-        obj = context.get("object") or (spec.object if spec is not None else None)
+    def start(self, context: PolicyContext) -> float:
+        obj = context.object
         if obj not in self.meta["objects"]:
             raise WorkerError(f"rlmp baseline trained on {sorted(self.meta['objects'])} cannot grasp {obj!r}",
                               hint="add the object to the policy's train.objects")
@@ -366,9 +399,8 @@ class _GreedyByObject:
         self.step_nm = float(meta["hyper"]["torque_step_nm"])
         self._inner: LearningGrip | None = None
 
-    def start(self, context: Mapping[str, Any]) -> float:
-        spec = context.get("spec")
-        obj = context.get("object") or (spec.object if spec is not None else None)
+    def start(self, context: PolicyContext) -> float:
+        obj = context.object
         tables = self.meta["tables"]
         if obj not in tables:
             raise WorkerError(
@@ -377,10 +409,9 @@ class _GreedyByObject:
             )
         o = self.meta["objects"][obj]
         cfg = TabularConfig.from_mapping(self.meta["algorithm"] or "qlearning", self.meta["params"])
-        env = context["env"]
         self._inner = LearningGrip(np.array(tables[obj]), TactileBand(*o["band"]), cfg, float(o["tau0"]),
                                    self.step_nm, np.random.default_rng(0), 0.1, learn=False)
-        return self._inner.start({"env": env})
+        return self._inner.start(context)
 
     def decide(self, observation: Mapping[str, Any], grip_nm: float) -> float:
         if self._inner is None:

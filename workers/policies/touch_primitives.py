@@ -11,10 +11,10 @@ nearest-template match, not a learned classifier.
 
 At a trial the policy watches the IMU stream (its observations: raw readings and
 the fingertip-to-reference calibration, never the simulator), detects a contact
-(0.5 g spike and rebound), rejects it as a bump when the finger turning the
-fastest at the spike is flexing faster than ``reject_dps`` (15 deg/s: pushed from
-above; the paper's gyro rule, see workers.sim.soft_hand.imu), and otherwise answers the primitive whose profile correlates best
-with the window. ``touch-close-v1`` is the no-primitive baseline: the same
+(0.5 g spike and rebound), rejects it as a bump when the four fingers' mean
+flexion rate at the spike exceeds ``reject_dps`` (the paper's 15 deg/s by default:
+pushed from above; its gyro rule, see workers.sim.soft_hand.imu), and otherwise
+answers the primitive whose profile correlates best with the window. ``touch-close-v1`` is the no-primitive baseline: the same
 detection and rejection, then the hand closes in place.
 """
 
@@ -22,11 +22,14 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from workers.errors import WorkerError, did_you_mean
+
+if TYPE_CHECKING:
+    from workers.policies.context import PolicyContext
 
 PARAMS = {"contact_threshold_g": 0.5, "window_samples": 30, "reject_dps": 15.0}
 SCENE = "soft_handover"
@@ -56,7 +59,7 @@ class TouchPolicy:
         self.primitives = primitives
         self.detector: Any = None
 
-    def reset(self, context: Mapping[str, Any]) -> None:
+    def reset(self, context: PolicyContext) -> None:
         from workers.sim.soft_hand.imu import ContactDetector
 
         self.detector = ContactDetector(threshold_g=self.params["contact_threshold_g"])

@@ -9,7 +9,7 @@ controllers) query it every control step::
     plan.phase_at(t).name         # "grasp"
     plan.wrist_target(t)          # (7,) xyz + quaternion wxyz
     plan.motor_target(t)          # (4,) nominal finger motor targets
-    env.unwrapped.targets_to_action(plan.wrist_target(t + dt), plan.motor_target(t))
+    context.targets_to_action(plan.wrist_target(t + dt), plan.motor_target(t))  # a policy's PolicyContext
 
 Wrist targets move between waypoints with a minimum-jerk profile, so the
 commanded velocity is zero at every phase boundary. Pure Python + numpy.
@@ -28,13 +28,13 @@ from numpy.typing import ArrayLike
 
 from workers.errors import WorkerError, did_you_mean
 from workers.sim.hands import Hand, ReflexHand
+from workers.sim.settings import DEFAULT_DURATION_S
 
 PHASES = ("approach", "grasp", "lift", "transport", "place", "release")
-# Fractions of the trial per phase (6 s: 1.0, 1.0, 0.8, 1.2, 0.8, 1.2 s).
+# Relative phase durations, scaled to fill the trial (a 6-s trial: 1.0, 1.0, 0.8, 1.2, 0.8, 1.2 s).
 DEFAULT_TIMING: Mapping[str, float] = {
     "approach": 1.0, "grasp": 1.0, "lift": 0.8, "transport": 1.2, "place": 0.8, "release": 1.2,
 }
-DEFAULT_DURATION_S = 6.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -264,13 +264,27 @@ def make_plan(
         palm_floor_z,
     )
     wrist_z = palm_z + hand.palm_offset_m
-    grasp = np.array([pos[0], pos[1], wrist_z])
+    off = np.zeros(3)
+    # A hand that grasps from the side (seed 001's five-fingered hand) places its wrist
+    # relative to the object itself, in its own frame (x, y turned by the yaw; z up).
+    side_grasp = getattr(hand, "grasp_wrist_offset_m", None)
+    if side_grasp is not None:
+        ox, oy, oz = side_grasp((hx, hy, hz))
+        off[:2] = (math.cos(yaw) * ox - math.sin(yaw) * oy, math.sin(yaw) * ox + math.cos(yaw) * oy)
+        wrist_z = pos[2] + oz
+    grasp = np.array([pos[0], pos[1], wrist_z]) + off
     lift = grasp + np.array([0.0, 0.0, opt.lift_height_m])
     place_xy = pos[:2] + np.asarray(opt.place_offset_m, dtype=float)
-    transport = np.array([place_xy[0], place_xy[1], lift[2]])
-    place = np.array([place_xy[0], place_xy[1], wrist_z + 0.003])  # set down without pushing
+    transport = np.array([place_xy[0], place_xy[1], lift[2]]) + off
+    place = np.array([place_xy[0], place_xy[1], wrist_z + 0.003]) + off  # set down without pushing
     retreat = place + np.array([0.0, 0.0, opt.retreat_m])
     pregrasp = grasp + np.array([0.0, 0.0, opt.approach_height_m])
+    if side_grasp is not None:
+        # From above the object's top and a standoff out, down and in on a slant: the arm
+        # lags its target, and a palm coming straight down right beside the object knocks it.
+        sx, sy, _ = getattr(hand, "approach_standoff_m", (0.0, 0.0, 0.0))
+        pregrasp[:2] += (math.cos(yaw) * sx - math.sin(yaw) * sy, math.sin(yaw) * sx + math.cos(yaw) * sy)
+        pregrasp[2] = max(pregrasp[2], top + hand.palm_offset_m + hand.reach_m + 0.02)
     start = np.asarray(start_pose, dtype=float)
 
     def pose(p: np.ndarray) -> np.ndarray:
@@ -293,9 +307,15 @@ def make_plan(
     ranges = hand.motor_ranges
     n_fingers = hand.n_motors - 1
     open_target = np.array([lo for lo, _ in ranges], dtype=float)
-    preshape = opt.preshape if opt.preshape is not None else _default_preshape(hx, hy, ranges[-1][1])
+    hand_preshape = getattr(hand, "default_preshape", None)
+    preshape = (opt.preshape if opt.preshape is not None else hand_preshape if hand_preshape is not None
+                else _default_preshape(hx, hy, ranges[-1][1]))
     open_target[-1] = preshape
     closure = open_target.copy()
+    if getattr(hand, "preshape_with_grasp", False):
+        # A thumb that opposes across the grasp (seed 001's five-fingered hand) would be in
+        # the way of the approach: it swings in while the fingers close, and back on release.
+        open_target[-1] = ranges[-1][0]
     closure[:n_fingers] = [lo + opt.closure * (hi - lo) for lo, hi in ranges[:n_fingers]]
     carry = opt.lift_height_m + float(np.linalg.norm(place_xy - pos[:2])) + opt.lift_height_m
     plan = PrehensilePlan(
@@ -342,43 +362,3 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, s: float) -> np.ndarray:
         th = math.acos(dot)
         q = (math.sin((1 - s) * th) * q0 + math.sin(s * th) * q1) / math.sin(th)
     return np.asarray(q / np.linalg.norm(q))
-
-
-class PlanFollower:
-    """A policy that follows the nominal plan open-loop (closure fixed per trial).
-
-    Not a registered policy: the scripted reference for tests and benchmarks,
-    and an example of the plan API. It corrects the place pose once, at the
-    start of the transport, for where the object actually sits in the hand.
-
-    Args:
-        closure: finger closure of the hold (0 open .. 1 the motors' full range).
-    """
-
-    follows_plan = True  # (workers.sim.early_stop relies on it)
-
-    def __init__(self, closure: float = 0.7) -> None:
-        self.closure = closure
-        self.plan: PrehensilePlan | None = None
-        self._env: Any = None
-        self._dt = 0.02
-        self._replanned = False
-
-    def reset(self, context: Mapping[str, Any]) -> None:
-        self.plan = context["plan"]
-        self._env = context["env"]
-        self._dt = float(context["dt"])
-        self._replanned = False
-
-    def act(self, observation: Mapping[str, Any]) -> np.ndarray:
-        plan = self.plan
-        if plan is None:
-            raise WorkerError("PlanFollower.act before reset")
-        t = float(observation["time"][0])
-        if not self._replanned and plan.phase_at(t).name == "transport":
-            plan = self.plan = plan.replanned(observation["obj_rel"][:3])
-            self._replanned = True
-        t_next = t + self._dt
-        return np.asarray(
-            self._env.targets_to_action(plan.wrist_target(t_next), plan.motor_target(t_next, self.closure))
-        )

@@ -24,34 +24,16 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from workers.registry import Registry
-from workers.stations.protocol import StationConfigError, StationDriver
-
-STATIONS = Registry("station driver", "graspcamp.stations")
-STATIONS.register(
-    "tcp-v1",
-    "workers.stations.tcp:TcpStationDriver",
-    description="a controller speaking the graspcamp station protocol over TCP (the emulator does)",
-)
+from workers.contract import station_backend
+from workers.stations.drivers import STATIONS, build_driver
+from workers.stations.protocol import StationConfigError
 
 READY_TIMEOUT_S = 2.0
 
 
-def build_driver(name: str, driver_id: str, options: Mapping[str, Any]) -> StationDriver:
-    """Instantiate driver ``driver_id`` for station ``name`` (does not connect).
-
-    Raises:
-        UnknownIdError: with a "did you mean" over the registered drivers.
-        StationConfigError: bad options.
-    """
-    factory = STATIONS.load(driver_id)
-    driver: StationDriver = factory(name, options)
-    return driver
-
-
 def station_resources(name: str) -> dict[str, float]:
     """Custom resources of a station node: trials ask for ``station:<name>: 1``."""
-    return {f"station:{name}": 1.0}
+    return {station_backend(name): 1.0}
 
 
 def parse_driver_options(pairs: Sequence[str]) -> dict[str, str]:
@@ -166,7 +148,9 @@ def station_ready(name: str) -> tuple[bool, str]:
     try:
         health: Any = ray.get(agent.health.remote(), timeout=READY_TIMEOUT_S)
     except (GetTimeoutError, RayActorError) as e:
-        return False, f"station {name!r}: its agent does not answer ({type(e).__name__})"
+        # The agent runs on the station's node: a node that does not answer is cut off
+        # (a link down) or overloaded; Ray declares it dead after its health checks fail.
+        return False, f"unreachable: the agent on station {name!r}'s node does not answer ({type(e).__name__})"
     if not health[0]:
         return False, health[1]
     try:
@@ -210,3 +194,10 @@ def stations_overview() -> list[dict[str, Any]]:
             row["operator"], row["asking"] = None, None
         rows.append(row)
     return rows
+
+
+__all__ = [
+    "READY_TIMEOUT_S", "STATIONS", "build_driver", "check_station_driver", "parse_driver_options",
+    "report_station_lost", "start_station_agent", "station_config", "station_ready", "station_resources",
+    "stations_overview",
+]

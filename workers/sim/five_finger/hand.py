@@ -37,6 +37,9 @@ import math
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
 
 FINGERS = ("thumb", "index", "middle", "ring", "pinky")
 PHALANGES = ("proximal", "middle", "distal")
@@ -78,6 +81,10 @@ _BASE_Y = {"index": 0.029, "middle": 0.009, "ring": -0.011, "pinky": -0.030}
 _FLEX_RANGE = {"mcp": (0.0, 1.6), "pip": (0.0, 1.75), "dip": (0.0, 1.4)}
 _FLEX_STIFFNESS = {"mcp": 0.12, "pip": 0.2, "dip": 0.3}  # N m / rad
 _FLEXOR_RANGE = (0.0, 4.5)
+# Under grip actuation the springs only share the tendon's pull out (same ratios, softer):
+# seed 001's torques (at most 1.5 N m over five fingers) must squeeze, not hold springs.
+_GRIP_SPRING_SCALE = 0.3
+_ABD_SPRING = 0.3  # N m / rad: the passive spread of index and pinky when nothing actuates it
 # The pad (flexor side) of each finger in its phalanx frame: fingers curl to -z, the thumb to -y.
 PAD_ANGLE = {"thumb": math.pi, "index": -math.pi / 2, "middle": -math.pi / 2, "ring": -math.pi / 2,
              "pinky": -math.pi / 2}  # tendon length target (sum of the three angles, rad)
@@ -118,11 +125,16 @@ class HandOptions:
         fingertip_taxels: ``(rows, cols)`` of touch taxels on each distal pad, or None.
         sensor_hooks: extra sensor builders called for every phalanx and the palm.
         actuator_kp: position gains: (arm N/m, wrist N m/rad, fingers N m/rad).
+        grip_actuation: seed 001's torque-controlled variant: the thumb's three flexion
+            joints on one tendon like the other fingers (``T_thumb_flex``), index and pinky
+            abduction passive springs; the actuators are then the wrist-mounted hand's
+            (:mod:`workers.sim.five_finger.grip_hand`), and :func:`build_hand` refuses it.
     """
 
     fingertip_taxels: tuple[int, int] | None = None
     sensor_hooks: tuple[SensorHook, ...] = field(default_factory=tuple)
     actuator_kp: tuple[float, float, float] = (400.0, 6.0, 1.5)
+    grip_actuation: bool = False
 
 
 def _fmt(*values: float) -> str:
@@ -155,7 +167,9 @@ def build_hand(
         arm_range: (lo, hi) of the x, y and z slides (metres, relative to ``mount_pos``).
     """
     opts = options or HandOptions()
-    tendon, equality, actuator, sensor = (_section(root, t) for t in ("tendon", "equality", "actuator", "sensor"))
+    if opts.grip_actuation:
+        raise ValueError("grip_actuation is the wrist-mounted hand's (workers.sim.five_finger.grip_hand)")
+    actuator = _section(root, "actuator")
 
     mount = _sub(worldbody, "body", name="arm_mount", pos=_fmt(*mount_pos), gravcomp=1)
     _sub(mount, "inertial", pos="0 0 0", mass=0.3, diaginertia="1e-3 1e-3 1e-3")
@@ -173,24 +187,7 @@ def build_hand(
         body = _sub(body, "body", name=f"{name}_link", gravcomp=1)
         _sub(body, "inertial", pos="0 0 0", mass=0.05, diaginertia="5e-5 5e-5 5e-5")
         _sub(body, "joint", name=name, axis=axis, range=_fmt(lo, hi), damping=1.0, armature=0.01)
-    palm = _sub(body, "body", name="palm", gravcomp=1)
-    _sub(palm, "geom", name="palm", type="box", size=_fmt(*PALM_HALF), mass=0.35,
-         rgba="0.85 0.7 0.6 1", **{"class": "hand"})
-    _sub(palm, "geom", name="forearm", type="capsule", fromto=_fmt(-0.05, 0, 0.002, -0.13, 0, 0.01),
-         size=0.022, mass=0.2, rgba="0.85 0.7 0.6 1", **{"class": "hand"})
-    _sub(palm, "site", name=GRASP_SITE, pos=_fmt(0.015, 0.0, -PALM_HALF[2] - 0.02), size=0.005,
-         rgba="1 0 0 0.3")
-    _palm_touch(palm, sensor)
-    for hook in opts.sensor_hooks:
-        hook(HookContext("palm", "palm", palm, sensor, 0.0, PALM_HALF[2], -math.pi / 2))
-
-    for finger in FINGERS:
-        _finger(palm, finger, tendon, sensor, opts)
-
-    # Ring abduction follows the pinky's at half its angle (one actuator spreads both).
-    _sub(tendon, "fixed", name="T_ring_pinky_abd").extend([
-        ET.Element("joint", joint="ring_abd", coef="1"), ET.Element("joint", joint="pinky_abd", coef="-0.5")])
-    _sub(equality, "tendon", name="E_ring_pinky_abd", tendon1="T_ring_pinky_abd", polycoef="0 0 0 0 0")
+    build_palm(body, root, opts)
 
     kp_arm, kp_wrist, kp_finger = opts.actuator_kp
     for name, (lo, hi) in zip(ARM_JOINTS, arm_range, strict=True):
@@ -208,6 +205,37 @@ def build_hand(
         _sub(actuator, "position", name=f"A_{finger}_flex", tendon=f"T_{finger}_flex", kp=kp_finger,
              ctrlrange=_fmt(*_FLEXOR_RANGE), forcerange="-3 3")
     _sub(actuator, "position", name="A_pinky_abd", joint="pinky_abd", kp=kp_finger, ctrlrange="-0.35 0.1")
+
+
+def build_palm(parent: ET.Element, root: ET.Element, options: HandOptions | None = None,
+               pos: Sequence[float] = (0.0, 0.0, 0.0)) -> ET.Element:
+    """Add the palm and the five fingers (joints, flexor tendons, touch sensors) under ``parent``.
+
+    The arm and wrist of seed 002 (:func:`build_hand`) and the wrist mount of seed 001's
+    torque-controlled variant (:mod:`workers.sim.five_finger.grip_hand`) share it; the
+    actuators are each caller's. Returns the palm body (its origin the palm box's centre).
+    """
+    opts = options or HandOptions()
+    tendon, equality, sensor = (_section(root, t) for t in ("tendon", "equality", "sensor"))
+    palm = _sub(parent, "body", name="palm", pos=_fmt(*pos), gravcomp=1)
+    _sub(palm, "geom", name="palm", type="box", size=_fmt(*PALM_HALF), mass=0.35,
+         rgba="0.85 0.7 0.6 1", **{"class": "hand"})
+    _sub(palm, "geom", name="forearm", type="capsule", fromto=_fmt(-0.05, 0, 0.002, -0.13, 0, 0.01),
+         size=0.022, mass=0.2, rgba="0.85 0.7 0.6 1", **{"class": "hand"})
+    _sub(palm, "site", name=GRASP_SITE, pos=_fmt(0.015, 0.0, -PALM_HALF[2] - 0.02), size=0.005,
+         rgba="1 0 0 0.3")
+    _palm_touch(palm, sensor)
+    for hook in opts.sensor_hooks:
+        hook(HookContext("palm", "palm", palm, sensor, 0.0, PALM_HALF[2], -math.pi / 2))
+
+    for finger in FINGERS:
+        _finger(palm, finger, tendon, sensor, opts)
+
+    # Ring abduction follows the pinky's at half its angle (one actuator spreads both).
+    _sub(tendon, "fixed", name="T_ring_pinky_abd").extend([
+        ET.Element("joint", joint="ring_abd", coef="1"), ET.Element("joint", joint="pinky_abd", coef="-0.5")])
+    _sub(equality, "tendon", name="E_ring_pinky_abd", tendon1="T_ring_pinky_abd", polycoef="0 0 0 0 0")
+    return palm
 
 
 def _palm_touch(palm: ET.Element, sensor: ET.Element) -> None:
@@ -239,7 +267,11 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         parent, first_x = base, 0.0
         joint_names: tuple[str, ...] = ("thumb_mcp", "thumb_pip", "thumb_dip")
         ranges: tuple[tuple[float, float], ...] = ((0.0, 1.0), (0.0, 1.2), (0.0, 1.3))
-        stiffness: tuple[float, ...] = (0.0, 0.0, 0.0)  # each thumb joint has its own actuator
+        # Seed 002: each thumb joint has its own actuator. Grip actuation: one flexor tendon,
+        # as the long fingers have, so each finger takes one torque (seed 001's tau_1..tau_5).
+        stiffness: tuple[float, ...] = (
+            tuple(_GRIP_SPRING_SCALE * _FLEX_STIFFNESS[j] for j in ("mcp", "pip", "dip"))
+            if opts.grip_actuation else (0.0, 0.0, 0.0))
         flex_axis, first_euler = "0 0 -1", _fmt(0, 0, 1.2)
     else:
         base = _sub(palm, "body", name=f"{finger}_base", pos=_fmt(PALM_HALF[0], _BASE_Y[finger], 0),
@@ -247,12 +279,15 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         _sub(base, "inertial", pos="0 0 0", mass=0.005, diaginertia="1e-7 1e-7 1e-7")
         if finger != "middle":
             rng = {"index": "-0.3 0.3", "ring": "-0.2 0.1", "pinky": "-0.35 0.1"}[finger]
+            # Unactuated under grip actuation: a spring holds the fingers' spread.
+            spring = 0.05 if finger == "ring" else (_ABD_SPRING if opts.grip_actuation else 0.0)
             _sub(base, "joint", name=f"{finger}_abd", axis="0 0 1", range=rng, damping=0.05,
-                 armature=1e-4, stiffness=0.05 if finger == "ring" else 0.0)
+                 armature=1e-4, stiffness=spring)
         parent, first_x = base, 0.004
         joint_names = tuple(f"{finger}_{j}" for j in ("mcp", "pip", "dip"))
         ranges = tuple(_FLEX_RANGE[j] for j in ("mcp", "pip", "dip"))
-        stiffness = tuple(_FLEX_STIFFNESS[j] for j in ("mcp", "pip", "dip"))
+        scale = _GRIP_SPRING_SCALE if opts.grip_actuation else 1.0
+        stiffness = tuple(scale * _FLEX_STIFFNESS[j] for j in ("mcp", "pip", "dip"))
         # Flexion about +y curls the phalanx's x axis towards -z: under the palm.
         flex_axis, first_euler = "0 1 0", _fmt(0, 0, 0)
     pad_angle = PAD_ANGLE[finger]
@@ -276,7 +311,7 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         for hook in opts.sensor_hooks:
             hook(HookContext(finger, phalanx, body, sensor, length, r, pad_angle))
         parent, x = body, length
-    if finger != "thumb":
+    if finger != "thumb" or opts.grip_actuation:
         flex = _sub(tendon, "fixed", name=f"T_{finger}_flex")
         for joint in joint_names:
             _sub(flex, "joint", joint=joint, coef=1)
@@ -284,23 +319,88 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
 
 def _taxels(body: ET.Element, sensor: ET.Element, finger: str, length: float, radius: float,
             pad_angle: float, grid: tuple[int, int]) -> None:
-    """A rows x cols grid of small box sites on the distal pad (the flexor side)."""
+    """A ``rows x cols`` grid of touch taxels shaped to the distal pad, fingertip included.
+
+    Rows run along the finger, from ``PAD_START`` of the phalanx to ``PAD_CAP_RAD`` around
+    its hemispherical end (where a curled finger meets an object: a grid on the cylinder
+    alone read 0 N in a wrapped grasp whose every contact was on the caps); columns run
+    across the pad, ``PAD_ARC`` around the flexor side. Each taxel is a thin box tangent to
+    the capsule (its z axis the outward normal): MuJoCo's touch sensor adds a contact whose
+    point lies inside the box, or whose outward normal ray crosses it. Neighbours leave a
+    small gap, so no contact is counted twice.
+    """
     rows, cols = int(grid[0]), int(grid[1])
     if rows < 1 or cols < 1:
         raise ValueError(f"fingertip_taxels: need rows, cols >= 1, got {grid}")
-    pad_len, arc = 0.8 * length, 0.6 * math.pi  # the pad spans +-54 degrees around -z
+    for i, j, pos, (ax, ay, _normal), (hs, ht) in pad_taxels(length, radius, pad_angle, rows, cols):
+        name = f"taxel_{finger}_{i}_{j}"
+        _sub(body, "site", name=name, type="box", pos=_fmt(*pos), xyaxes=_fmt(*ax, *ay),
+             size=_fmt(hs, ht, TAXEL_HALF_DEPTH), rgba="1 0.5 0 0.3")
+        _sub(sensor, "touch", name=name, site=name)
+
+
+PAD_START = 0.15  # the pad starts this far along the distal phalanx (fraction of its length)
+PAD_CAP_RAD = math.radians(65)  # ... and wraps this far around the fingertip's end
+PAD_ARC = 0.6 * math.pi  # across: +-54 degrees around the flexor side
+TAXEL_HALF_DEPTH = 0.002  # m: contact points lie within ~1 mm of the surface
+TAXEL_FILL = 0.94  # a taxel covers this fraction of its pitch in each direction
+
+
+Vec3 = tuple[float, float, float]
+PadTaxel = tuple[int, int, Vec3, tuple[Vec3, Vec3, Vec3], tuple[float, float]]
+
+
+def pad_taxels(length: float, radius: float, pad_angle: float, rows: int, cols: int) -> list[PadTaxel]:
+    """Where each taxel of a distal pad lies, in the phalanx frame (x along it, from its joint).
+
+    Returns ``(row, col, centre, (x axis, y axis, outward normal), (half along, half across))``
+    per taxel, row 0 nearest the joint, column 0 at ``pad_angle - PAD_ARC / 2``. The pad's
+    centreline is measured by arc length: ``(1 - PAD_START) length`` on the cylinder, then
+    ``radius * PAD_CAP_RAD`` on the cap, cut into equal rows.
+    """
+    x0 = PAD_START * length
+    cyl, cap = length - x0, radius * PAD_CAP_RAD
+    pitch_s = (cyl + cap) / rows
+    dpsi = PAD_ARC / cols
+    out: list[PadTaxel] = []
     for i in range(rows):
-        x = length * 0.1 + pad_len * (i + 0.5) / rows
+        s = (i + 0.5) * pitch_s
+        phi = max(0.0, (s - cyl) / radius)  # polar angle on the cap, 0 on the cylinder
         for j in range(cols):
-            ang = pad_angle + arc * ((j + 0.5) / cols - 0.5)
-            y, z = radius * math.cos(ang), radius * math.sin(ang)
-            name = f"taxel_{finger}_{i}_{j}"
-            _sub(body, "site", name=name, type="box", pos=_fmt(x, y, z),
-                 size=_fmt(pad_len / rows / 2, radius * arc / cols / 2, 0.0025),
-                 euler=_fmt(ang + math.pi / 2, 0, 0), rgba="1 0.5 0 0.3")
-            _sub(sensor, "touch", name=name, site=name)
+            psi = pad_angle + dpsi * (j + 0.5) - PAD_ARC / 2
+            ny, nz = math.cos(psi), math.sin(psi)
+            normal = (math.sin(phi), math.cos(phi) * ny, math.cos(phi) * nz)
+            along = (math.cos(phi), -math.sin(phi) * ny, -math.sin(phi) * nz)
+            across = (0.0, -nz, ny)  # normal x along, the direction of increasing psi
+            base_x = min(x0 + s, length)
+            centre = (base_x + radius * normal[0], radius * normal[1], radius * normal[2])
+            half = (0.5 * TAXEL_FILL * pitch_s, 0.5 * TAXEL_FILL * radius * dpsi * math.cos(phi))
+            out.append((i, j, centre, (along, across, normal), half))
+    return out
 
 
 def taxel_names(grid: tuple[int, int]) -> tuple[str, ...]:
     """The touch sensor names ``fingertip_taxels=grid`` adds, in sensor order per finger."""
     return tuple(f"taxel_{f}_{i}_{j}" for f in FINGERS for i in range(grid[0]) for j in range(grid[1]))
+
+
+def pressure_matrix(model: Any, data: Any, grid: tuple[int, int] = (5, 5)) -> np.ndarray:
+    """The fingertip pressure matrix: each finger's ``rows x cols`` pad, stacked in ``FINGERS`` order.
+
+    For the 5x5 pads this is the paper's 25 x 5 matrix (seed 001, Sec. 3.3): rows 0-4 the
+    thumb (row 0 nearest the joint, row 4 on the tip), 5-9 the index, ... 20-24 the
+    pinky; column 0 is ``pad_angle - PAD_ARC / 2``. Values are taxel normal forces (N);
+    ``matrix[5 * f : 5 * f + 5].reshape(-1)`` is finger f's row-flattened pad.
+    """
+    return data.sensordata[taxel_addresses(model, grid)].reshape(len(FINGERS) * grid[0], grid[1])
+
+
+def taxel_addresses(model: Any, grid: tuple[int, int] = (5, 5)) -> np.ndarray:
+    """sensordata indices of the taxels in :func:`pressure_matrix` order (not contiguous:
+    each finger's taxels follow its phalanx zones in the sensor list)."""
+    import mujoco
+
+    ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, n) for n in taxel_names(grid)]
+    if min(ids) < 0:
+        raise ValueError(f"the model has no {grid[0]}x{grid[1]} fingertip taxels")
+    return np.asarray(model.sensor_adr[ids], dtype=np.intp)

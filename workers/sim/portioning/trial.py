@@ -25,12 +25,14 @@ the lists into one record per grasp.
 from __future__ import annotations
 
 import json
+import math
 from collections import OrderedDict
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from workers.trial import Outcome, TrialSpec
+from workers.contract import Outcome, TrialSpec
+from workers.policies.context import PolicyContext
 
 if TYPE_CHECKING:
     from workers.sim.portioning.env import PortioningEnv
@@ -66,7 +68,10 @@ def run_portioning_trial(spec: TrialSpec, policy: Any) -> tuple[Outcome, bytes |
     target = float(spec.success.get("target_weight_g", task.target_g))
     tolerance = float(spec.success.get("weight_tolerance_g", task.tolerance_g))
     obs, info = env.reset(seed=spec.seed, options={"new_pile": True})
-    policy.reset({"spec": spec})
+    # One decision per grasp attempt: no control loop, so no control period.
+    policy.reset(PolicyContext.for_trial(
+        spec, math.inf, observation_space=env.observation_space, action_space=env.action_space
+    ))
     weights: list[float] = []
     trays: list[float] = []
     grasps: list[dict[str, Any]] = []
