@@ -281,7 +281,7 @@ def write_campaign_reports(store: Store, campaign: str, out_dir: Path) -> dict[s
         written (``success_rates``, ``transfer``, ``scores``), values the paths.
     """
     from results.plots import PLOT_TITLES
-    from results.report import render_files
+    from results.report_render import render_files
 
     report = build_campaign_report(store, campaign)
     files = render_files(report)

@@ -162,13 +162,14 @@ def _format(fmt: str | None, output: Path | None) -> str:
 
 def _emit(built: Report, fmt: str, output: Path | None) -> None:
     from orchestrator.reporting import write_files
-    from results.report import render_html, render_json, render_markdown
+    from results.report import render_json
+    from results.report_render import render_html, render_markdown
 
     if output is None:
         if fmt == "json":
             typer.echo(render_json(built), nl=False)
         elif fmt == "html":
-            from results.report import report_plots
+            from results.report_render import report_plots
 
             typer.echo(render_html(built, report_plots(built)), nl=False)
         else:
@@ -182,7 +183,7 @@ def _emit(built: Report, fmt: str, output: Path | None) -> None:
     if fmt == "json":
         files = {output.name: render_json(built).encode()}
     else:
-        from results.report import report_plots
+        from results.report_render import report_plots
 
         plots = report_plots(built)
         if fmt == "html":

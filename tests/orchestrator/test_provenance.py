@@ -12,7 +12,8 @@ from orchestrator.reporting import build_campaign_report
 from orchestrator.run.scheduler import run_campaign
 from orchestrator.store.artifacts import ArtifactStore
 from orchestrator.store.sqlite import Store
-from results.report import render_json, render_markdown
+from results.report import render_json
+from results.report_render import render_markdown
 from tests.orchestrator.test_scheduler import create, specs
 from workers.mcap_log import read_summary
 from workers.provenance import ENGINE_PACKAGES, check_calibrated_mujoco, engine_versions

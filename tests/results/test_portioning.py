@@ -73,7 +73,8 @@ def test_reference_rows_stand_beside_ours() -> None:
 
 def test_campaign_report_gains_a_grasped_weight_section_from_trial_records() -> None:
     from results.records import TrialRecord
-    from results.report import build_report, render_markdown
+    from results.report import build_report
+    from results.report_render import render_markdown
 
     recs = [TrialRecord(key=f"k{p}{s}", policy=p, object="spaghetti", condition="trial_set=1", seed=s,
                         success=abs(w - 50) <= 5, prehensile_score=4.0, quality_score=4.0, grasped_weight_g=w,

@@ -15,7 +15,8 @@ from results.errors import ResultsError
 from results.records import TrialRecord
 from results.reference_check import check_reference, our_figure
 from results.reference_file import Ours, load_reference, parse_reference, reference_for
-from results.report import AnalysisPlan, build_report, render_html, render_json, render_markdown
+from results.report import AnalysisPlan, build_report, render_json
+from results.report_render import render_html, render_markdown
 from tests.results.seed000 import seed000_records
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -14,16 +14,8 @@ from results.compare import ComparisonSpec
 from results.errors import ResultsError
 from results.plots import render_plots, score_plot, success_rate_plot, transfer_plot
 from results.records import TrialRecord
-from results.report import (
-    AnalysisPlan,
-    Report,
-    build_report,
-    render_files,
-    render_html,
-    render_json,
-    render_markdown,
-    report_json,
-)
+from results.report import AnalysisPlan, Report, build_report, render_json, report_json
+from results.report_render import render_files, render_html, render_markdown
 from tests.results.seed000 import seed000_records
 
 CELL_KEYS = {"n", "successes", "rate", "ci_low", "ci_high", "prehensile_mean", "quality_mean",

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from results.learning import TrainingRun
-from results.report import build_report, render_files
+from results.report import build_report
+from results.report_render import render_files
 from results.seed001 import fig8_rows, rlmp_sections, settle_epoch
 
 

@@ -7,7 +7,8 @@ from pathlib import Path
 from results.learning import TrainingRun
 from results.records import TrialRecord
 from results.reference_file import load_reference
-from results.report import build_report, render_files, render_markdown
+from results.report import build_report
+from results.report_render import render_files, render_markdown
 
 REFERENCE = Path(__file__).resolve().parents[2] / "campaigns" / "reference" / "seed002_drl_hand.yaml"
 
