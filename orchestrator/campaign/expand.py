@@ -59,7 +59,7 @@ from orchestrator.campaign.models import Block, CampaignFields, Randomization, S
 from orchestrator.campaign.plan import Plan
 from orchestrator.campaign.spec import CampaignSpec
 from orchestrator.campaign.sweeps import resolve, variant_names
-from workers.contract import TrainingJob, TrialSpec, condition_label
+from workers.contract import Backend, TrainingJob, TrialSpec, condition_label
 
 # What a cell's trials need besides the cell: policy params, overrides, randomization, sim.
 _CellContext = tuple[Mapping[str, Any], dict[str, Any], dict[str, Any], dict[str, Any]]
@@ -321,7 +321,7 @@ class _Expander:
         # Only a station's operator sees (or is blinded to) the policy; sim keys ignore it.
         operator = (
             {"blinded": self.spec.operator.blinded}
-            if cell.backend.partition(":")[0] == "station"
+            if Backend.parse(cell.backend).station is not None
             else {}
         )
         content = {

@@ -59,6 +59,7 @@ from orchestrator.store.schema import (
 )
 from results.records import EXPORT_COLUMNS
 from results.records import STATES as TRIAL_STATES
+from workers.contract import Backend
 
 if TYPE_CHECKING:
     from workers.contract import TrainingJob, TrialSpec
@@ -336,8 +337,7 @@ class Store(Database):
         )
         out = []
         for key, training_key, backend, spec_json in rows:
-            kind, _, name = (backend or "").partition(":")
-            out.append(PendingTrial(key, training_key, name if kind == "station" else None, spec_json))
+            out.append(PendingTrial(key, training_key, Backend.parse(backend or "").station, spec_json))
         return out
 
     def reopen(self, campaign: str) -> int:

@@ -22,6 +22,7 @@ from orchestrator.service.app_state import ENDED, Auth, Service, Svc
 from orchestrator.service.models import CampaignCells, CampaignTraining, Me, QueueState, StationList
 from orchestrator.service.web.training import MAX_POINTS, training_jobs
 from orchestrator.store.schema import CampaignRecord
+from workers.contract import Backend
 
 
 def campaign_cells(svc: Service, name: str) -> dict[str, Any]:
@@ -69,7 +70,7 @@ def station_trials(svc: Service, visible: list[str]) -> dict[str, dict[str, Any]
                 (campaign,),
             ).fetchall()
             for key, obj, state, started_at, backend in rows:
-                entry = out.setdefault(backend.partition(":")[2], {"running": [], "pending": 0})
+                entry = out.setdefault(Backend.parse(backend).name, {"running": [], "pending": 0})
                 if state == "running":
                     entry["running"].append(
                         {"campaign": campaign, "key": key, "object": obj, "started_at": started_at}
