@@ -12,20 +12,13 @@ from pathlib import Path
 import pytest
 import typer
 
-from orchestrator.cli.main import app, main
+from orchestrator.cli.main import app
 from orchestrator.cli.options import ENVIRONMENT
+from tests.orchestrator.test_cli_campaign import run
 
 ROOT = Path(__file__).resolve().parents[2]
 # Documents have formats of their own; everything else that prints data is text|json.
 DOCUMENT_FORMATS = {"report", "table", "results export"}
-
-
-def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as info:
-        main(list(argv))
-    out, err = capsys.readouterr()
-    code = info.value.code
-    return (code if isinstance(code, int) else 1), out, err
 
 
 def _commands(group: typer.core.TyperGroup, prefix: str = "") -> dict[str, typer.core.TyperCommand]:
