@@ -127,7 +127,20 @@ class ReportFiles(_Answer):
     files: list[str]
 
 
-class TrialRow(_Row):
+class _Outcomes(_Row):
+    """A trial's outcome columns (null until it has run), shared by the list and the detail."""
+
+    success: bool | None
+    prehensile_score: float | None
+    quality_score: float | None
+    peak_force_n: float | None
+    lift_height_m: float | None
+    duration_s: float | None
+    slip_time_s: float | None
+    grasped_weight_g: float | None
+
+
+class TrialRow(_Outcomes):
     """One trial as ``results export`` writes it; outcomes are null until it has run."""
 
     key: str
@@ -140,14 +153,6 @@ class TrialRow(_Row):
     seed: int | None
     state: str
     attempts: int
-    success: bool | None
-    prehensile_score: float | None
-    quality_score: float | None
-    peak_force_n: float | None
-    lift_height_m: float | None
-    duration_s: float | None
-    slip_time_s: float | None
-    grasped_weight_g: float | None
     extras: str | None = Field(description="The backend's extra outcomes, as JSON text.")
     error: str | None
 
@@ -160,7 +165,7 @@ class TrialPage(_Answer):
     trials: list[TrialRow]
 
 
-class TrialDetail(_Row):
+class TrialDetail(_Outcomes):
     """Every column of one trial; ``mcap_path`` is absolute."""
 
     key: str
@@ -183,14 +188,6 @@ class TrialDetail(_Row):
     started_at: float | None
     finished_at: float | None
     wall_s: float | None
-    success: bool | None
-    prehensile_score: float | None
-    quality_score: float | None
-    peak_force_n: float | None
-    lift_height_m: float | None
-    duration_s: float | None
-    slip_time_s: float | None
-    grasped_weight_g: float | None
     extras: dict[str, Any]
     mcap_path: str | None
     error: str | None
