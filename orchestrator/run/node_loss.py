@@ -51,20 +51,28 @@ class NodeLoss:
                 self.dead[n["NodeID"]] = str(n.get("NodeManagerAddress") or "")
         return gone
 
-    def started_on(self, refs: Iterable[Any], nodes: set[str]) -> list[Any]:
-        """The refs among ``refs`` whose task last started on one of ``nodes``."""
+    def started_on(self, refs: Iterable[Any], nodes: set[str]) -> tuple[list[Any], list[Any]]:
+        """Of ``refs``: those whose task last started on one of ``nodes``, and those not started.
+
+        A task not started anywhere may be waiting for a lease on the dead node's raylet:
+        when a cut link heals, that raylet can grant it before it learns it is dead, and
+        the trial would run there once more before its re-run. The scheduler cancels those
+        too (nothing has run; cancelling a queued task only takes it off the queue).
+        """
         from ray.experimental.internal_kv import _internal_kv_get
 
-        hit = []
+        hit, unstarted = [], []
         for ref in refs:
             try:
                 node = _internal_kv_get(_key(ref), namespace=STARTED_NAMESPACE)
             except Exception:  # unknown: leave this task to Ray
                 log.debug("reading where a task started failed", exc_info=True)
                 continue
-            if node is not None and node.decode() in nodes:
+            if node is None:
+                unstarted.append(ref)
+            elif node.decode() in nodes:
                 hit.append(ref)
-        return hit
+        return hit, unstarted
 
     def forget(self, ref: Any) -> None:
         """Drop the note of a task that is over (collected, cancelled or given up)."""

@@ -324,20 +324,31 @@ class _CampaignRun:
 
     def _requeue_tasks_of_dead_nodes(self) -> None:
         """Trials in flight on a node Ray just declared dead run again (see ``node_loss``)."""
+        from workers.contract import TrialResult
+
         dead = self.node_loss.newly_dead()
         if not dead:
             return
         self.gate.nodes_died()
         trial_refs = [ref for ref, task in self.inflight.items() if task.kind == "trials"]
         where = ", ".join(sorted(self.node_loss.dead[n] or n[:12] for n in dead))
-        lost = set(self.node_loss.started_on(trial_refs, dead))
+        lost, unstarted = self.node_loss.started_on(trial_refs, dead)
         # A station trial dispatched but not started yet waits for a resource that left
         # with the node: it goes back to pending now, like the station's other trials.
-        lost |= {
-            ref for ref in trial_refs
+        gone = [
+            ref for ref in unstarted
             if (station := self.inflight[ref].station) and not self.cluster.get(station_resource(station))
-        }  # fmt: skip
-        for ref in lost:
+        ]  # fmt: skip
+        # Any other task not started may be queued on the dead node's raylet, which can
+        # still run it when a cut heals: taken back (nothing ran), it runs once, elsewhere.
+        for ref in [r for r in unstarted if r not in gone]:
+            task = self.inflight.pop(ref)
+            with contextlib.suppress(Exception):
+                self.ray.cancel(ref, force=False)
+            self.node_loss.forget(ref)
+            reason = f"re-dispatched: {where} died before it started"
+            self.results += [TrialResult(s.key, "interrupted", error=reason) for s in task.specs]
+        for ref in [*lost, *gone]:
             task = self.inflight.pop(ref)
             with contextlib.suppress(Exception):  # its worker is out of reach: best effort
                 self.ray.cancel(ref, force=True)
