@@ -15,17 +15,33 @@ scheduler cancels the tasks that started there, forgets their refs and re-queues
 their trials as interrupted (no attempt counted, not a failed grasp): each runs
 again exactly once, on another node or on that one when it rejoins. A late reply
 from the cut node resolves a ref nobody waits for any more.
+
+Tasks not started anywhere are taken back as well (cancelled, re-queued): one may be
+queued for a lease on the dead node's raylet, which, when the link heals, can still
+run it before it learns that it is dead (seen once in CI: a trial ran there, then
+ran again after the restart). ``NodeLossRecovery`` is the scheduler's half of this.
 """
 
 from __future__ import annotations
 
+import contextlib
 import logging
+import time
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
+from orchestrator.run.inflight import InflightTask, errored_result
+from orchestrator.run.stations_gate import StationGate, station_resource
 from orchestrator.run.tasks import STARTED_NAMESPACE, STARTED_PREFIX
 
+if TYPE_CHECKING:
+    from orchestrator.store.sqlite import Store
+    from workers.contract import TrialResult
+
 log = logging.getLogger(__name__)
+
+STATION_GONE_S = 10.0  # a station resource missing this long: its in-flight trial is lost
+MAX_NODE_LOSSES = 3  # a trial whose node dies under it this often errors (it may be the cause)
 
 
 class NodeLoss:
@@ -61,7 +77,8 @@ class NodeLoss:
         """
         from ray.experimental.internal_kv import _internal_kv_get
 
-        hit, unstarted = [], []
+        hit: list[Any] = []
+        unstarted: list[Any] = []
         for ref in refs:
             try:
                 node = _internal_kv_get(_key(ref), namespace=STARTED_NAMESPACE)
@@ -82,6 +99,99 @@ class NodeLoss:
             _internal_kv_del(_key(ref), namespace=STARTED_NAMESPACE)
         except Exception:  # a stale note costs a few bytes in the GCS, nothing else
             log.debug("forgetting a task's start note failed", exc_info=True)
+
+
+class NodeLossRecovery:
+    """The scheduler's part that acts on lost nodes (mixed into its campaign run).
+
+    Reads and changes the run's tasks in flight and its results; needs the attributes
+    declared here.
+    """
+
+    ray: Any
+    store: Store
+    name: str
+    inflight: dict[Any, InflightTask]
+    results: list[TrialResult]
+    gate: StationGate
+    node_loss: NodeLoss
+    losses: dict[str, int]
+    cluster: dict[str, float]
+    _gone: dict[str, float]
+
+    def _drop_orphaned_station_tasks(self, resources: dict[str, float]) -> None:
+        """A station node that died takes its resource along: Ray would hold the retry forever.
+
+        After ``STATION_GONE_S`` without the resource, the trial is interrupted (re-queued,
+        no attempt counted) and waits, like every other trial of that station, for a node
+        that offers it again.
+        """
+        from workers.contract import TrialResult
+
+        now = time.monotonic()
+        for ref, task in list(self.inflight.items()):
+            if task.station is None or resources.get(station_resource(task.station)):
+                self._gone.pop(task.station or "", None)
+                continue
+            since = self._gone.setdefault(task.station, now)
+            if now - since < STATION_GONE_S:
+                continue
+            self.ray.cancel(ref, force=True)
+            del self.inflight[ref]
+            self.node_loss.forget(ref)
+            reason = f"station {task.station}: its node left the cluster mid-trial"
+            self.gate.lost(task.station, reason)
+            self.results += [TrialResult(s.key, "interrupted", error=reason) for s in task.specs]
+            self.store.add_event(self.name, "station_lost", reason)
+
+    def _requeue_tasks_of_dead_nodes(self) -> None:
+        """Trials in flight on a node Ray just declared dead run again (see ``node_loss``)."""
+        from workers.contract import TrialResult
+
+        dead = self.node_loss.newly_dead()
+        if not dead:
+            return
+        self.gate.nodes_died()
+        trial_refs = [ref for ref, task in self.inflight.items() if task.kind == "trials"]
+        where = ", ".join(sorted(self.node_loss.dead[n] or n[:12] for n in dead))
+        lost, unstarted = self.node_loss.started_on(trial_refs, dead)
+        # A station trial dispatched but not started yet waits for a resource that left
+        # with the node: it goes back to pending now, like the station's other trials.
+        gone = [
+            ref for ref in unstarted
+            if (station := self.inflight[ref].station) and not self.cluster.get(station_resource(station))
+        ]  # fmt: skip
+        # Any other task not started may be queued on the dead node's raylet, which can
+        # still run it when a cut heals: taken back (nothing ran), it runs once, elsewhere.
+        for ref in [r for r in unstarted if r not in gone]:
+            task = self.inflight.pop(ref)
+            with contextlib.suppress(Exception):
+                self.ray.cancel(ref, force=False)
+            self.node_loss.forget(ref)
+            reason = f"re-dispatched: {where} died before it started"
+            self.results += [TrialResult(s.key, "interrupted", error=reason) for s in task.specs]
+        for ref in [*lost, *gone]:
+            task = self.inflight.pop(ref)
+            with contextlib.suppress(Exception):  # its worker is out of reach: best effort
+                self.ray.cancel(ref, force=True)
+            self.node_loss.forget(ref)
+            self._interrupt(task, f"its node {where} was declared dead mid-trial")
+            self.store.add_event(
+                self.name, "node_lost", f"{len(task.specs)} trial(s) in flight on {where} re-queued"
+            )
+
+    def _interrupt(self, task: InflightTask, reason: str) -> None:
+        """Re-queue a task's trials without counting an attempt (a node's loss, not theirs)."""
+        from workers.contract import TrialResult
+
+        if task.station:
+            self.gate.lost(task.station, reason)
+        for s in task.specs:
+            self.losses[s.key] = self.losses.get(s.key, 0) + 1
+            if self.losses[s.key] > MAX_NODE_LOSSES:
+                self.results.append(errored_result(s, f"{MAX_NODE_LOSSES + 1} nodes lost under it: {reason}"))
+            else:
+                self.results.append(TrialResult(s.key, "interrupted", error=reason))
 
 
 def _key(ref: Any) -> str:

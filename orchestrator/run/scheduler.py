@@ -33,7 +33,6 @@ trial is pending or done, never both. ``graspcamp cancel`` (campaign state
 
 from __future__ import annotations
 
-import contextlib
 import logging
 import math
 import os
@@ -43,13 +42,13 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from orchestrator.errors import GraspcampError
 from orchestrator.run.cluster import connect_ray, remote_functions
 from orchestrator.run.control import RunSummary, StopLike, StopSignal
-from orchestrator.run.node_loss import NodeLoss
+from orchestrator.run.inflight import InflightTask, errored_result
+from orchestrator.run.node_loss import NodeLoss, NodeLossRecovery
 from orchestrator.run.progress import RateMeter, snapshot
 from orchestrator.run.recording import persist_logs, remove_stale_temp_files
 from orchestrator.run.rl_jobs import RLJobs
@@ -70,18 +69,7 @@ COMMIT_EVERY_S = 0.1
 PROGRESS_EVERY_S = 0.5
 POLL_S = 0.5
 HEARTBEAT_S = 5.0
-STATION_GONE_S = 10.0  # a station resource missing this long: its in-flight trial is lost
 RAY_MAX_RETRIES = 3  # system failures only (dead worker or node)
-MAX_NODE_LOSSES = 3  # a trial whose node dies under it this often errors (it may be the cause)
-
-
-@dataclass(slots=True)
-class _Task:
-    kind: str  # "trials" | "job"
-    specs: list[PendingTrial] = field(default_factory=list)
-    job: TrainingJob | None = None
-    station: str | None = None
-    submitted: float = 0.0
 
 
 def run_campaign(
@@ -130,7 +118,7 @@ def run_campaign(
         store.release_runner(name, runner)
 
 
-class _CampaignRun:
+class _CampaignRun(NodeLossRecovery):
     def __init__(
         self,
         store: Store,
@@ -152,7 +140,7 @@ class _CampaignRun:
         self.retries = store.campaign(name).retries
         self.artifacts = ArtifactStore(store.layout.artifacts)
         self.trial_remote, self.train_remote = remote_functions()
-        self.inflight: dict[Any, _Task] = {}
+        self.inflight: dict[Any, InflightTask] = {}
         self.queue: deque[PendingTrial] = deque()
         self.alone: deque[PendingTrial] = deque()  # survivors of a failed batch, one per task
         self.stations: dict[str, deque[PendingTrial]] = {}
@@ -194,7 +182,7 @@ class _CampaignRun:
             if wait == "blocked":
                 continue
             if wait is not None:
-                self.final_errors.append(self._synthetic_error(s, wait))
+                self.final_errors.append(errored_result(s, wait))
             elif s.station:
                 self.stations.setdefault(s.station, deque()).append(s)
             else:
@@ -202,13 +190,7 @@ class _CampaignRun:
 
     def _lose(self, failures: list[Failure]) -> None:
         for spec, message, trace in failures:
-            self.final_errors.append(self._synthetic_error(spec, message, trace))
-
-    @staticmethod
-    def _synthetic_error(spec: PendingTrial, message: str, trace: str = "") -> TrialResult:
-        from workers.contract import TrialResult
-
-        return TrialResult(spec.key, "errored", error=message, traceback=trace or message)
+            self.final_errors.append(errored_result(spec, message, trace))
 
     # ---------------------------------------------------------------- the loop
     def execute(self) -> RunSummary:
@@ -297,80 +279,6 @@ class _CampaignRun:
         self.cluster = dict(resources)
         self._drop_orphaned_station_tasks(resources)
 
-    def _drop_orphaned_station_tasks(self, resources: dict[str, float]) -> None:
-        """A station node that died takes its resource along: Ray would hold the retry forever.
-
-        After ``STATION_GONE_S`` without the resource, the trial is interrupted (re-queued,
-        no attempt counted) and waits, like every other trial of that station, for a node
-        that offers it again.
-        """
-        from workers.contract import TrialResult
-
-        now = time.monotonic()
-        for ref, task in list(self.inflight.items()):
-            if task.station is None or resources.get(station_resource(task.station)):
-                self._gone.pop(task.station or "", None)
-                continue
-            since = self._gone.setdefault(task.station, now)
-            if now - since < STATION_GONE_S:
-                continue
-            self.ray.cancel(ref, force=True)
-            del self.inflight[ref]
-            self.node_loss.forget(ref)
-            reason = f"station {task.station}: its node left the cluster mid-trial"
-            self.gate.lost(task.station, reason)
-            self.results += [TrialResult(s.key, "interrupted", error=reason) for s in task.specs]
-            self.store.add_event(self.name, "station_lost", reason)
-
-    def _requeue_tasks_of_dead_nodes(self) -> None:
-        """Trials in flight on a node Ray just declared dead run again (see ``node_loss``)."""
-        from workers.contract import TrialResult
-
-        dead = self.node_loss.newly_dead()
-        if not dead:
-            return
-        self.gate.nodes_died()
-        trial_refs = [ref for ref, task in self.inflight.items() if task.kind == "trials"]
-        where = ", ".join(sorted(self.node_loss.dead[n] or n[:12] for n in dead))
-        lost, unstarted = self.node_loss.started_on(trial_refs, dead)
-        # A station trial dispatched but not started yet waits for a resource that left
-        # with the node: it goes back to pending now, like the station's other trials.
-        gone = [
-            ref for ref in unstarted
-            if (station := self.inflight[ref].station) and not self.cluster.get(station_resource(station))
-        ]  # fmt: skip
-        # Any other task not started may be queued on the dead node's raylet, which can
-        # still run it when a cut heals: taken back (nothing ran), it runs once, elsewhere.
-        for ref in [r for r in unstarted if r not in gone]:
-            task = self.inflight.pop(ref)
-            with contextlib.suppress(Exception):
-                self.ray.cancel(ref, force=False)
-            self.node_loss.forget(ref)
-            reason = f"re-dispatched: {where} died before it started"
-            self.results += [TrialResult(s.key, "interrupted", error=reason) for s in task.specs]
-        for ref in [*lost, *gone]:
-            task = self.inflight.pop(ref)
-            with contextlib.suppress(Exception):  # its worker is out of reach: best effort
-                self.ray.cancel(ref, force=True)
-            self.node_loss.forget(ref)
-            self._interrupt(task, f"its node {where} was declared dead mid-trial")
-            self.store.add_event(
-                self.name, "node_lost", f"{len(task.specs)} trial(s) in flight on {where} re-queued"
-            )
-
-    def _interrupt(self, task: _Task, reason: str) -> None:
-        """Re-queue a task's trials without counting an attempt (a node's loss, not theirs)."""
-        from workers.contract import TrialResult
-
-        if task.station:
-            self.gate.lost(task.station, reason)
-        for s in task.specs:
-            self.losses[s.key] = self.losses.get(s.key, 0) + 1
-            if self.losses[s.key] > MAX_NODE_LOSSES:
-                self.results.append(self._synthetic_error(s, f"{MAX_NODE_LOSSES + 1} nodes lost under it: {reason}"))
-            else:
-                self.results.append(TrialResult(s.key, "interrupted", error=reason))
-
     def _window(self) -> int:
         return max(2, math.ceil(2 * self.cpus))
 
@@ -413,7 +321,7 @@ class _CampaignRun:
         else:
             opts.update(num_cpus=1)
         ref = self.trial_remote.options(**opts).remote([s.spec_json for s in batch], keys, *refs)
-        self.inflight[ref] = _Task("trials", batch, station=station, submitted=time.monotonic())
+        self.inflight[ref] = InflightTask("trials", batch, station=station, submitted=time.monotonic())
         self.dispatched.extend(s.key for s in batch)
 
     def _submit_ready_jobs(self) -> None:
@@ -429,7 +337,7 @@ class _CampaignRun:
                 ref = self.train_remote.options(num_cpus=1, max_retries=RAY_MAX_RETRIES).remote(
                     job, list(job.depends_on), *deps
                 )
-            self.inflight[ref] = _Task("job", job=job, submitted=time.monotonic())
+            self.inflight[ref] = InflightTask("job", job=job, submitted=time.monotonic())
             self.training.started(job)
 
     def _wait(self) -> list[Any]:
@@ -476,7 +384,7 @@ class _CampaignRun:
         else:
             self._lose(self.training.failed(job, message, trace))
 
-    def _task_failed(self, task: _Task, error: Exception) -> None:
+    def _task_failed(self, task: InflightTask, error: Exception) -> None:
         import traceback as tb
 
         trace = "".join(tb.format_exception(error))
@@ -497,7 +405,7 @@ class _CampaignRun:
             self.store.requeue([s.key for s in task.specs])
             return
         spec = task.specs[0]
-        self.results.append(self._synthetic_error(spec, f"worker died: {type(error).__name__}: {error}", trace))
+        self.results.append(errored_result(spec, f"worker died: {type(error).__name__}: {error}", trace))
 
     def _abandon_inflight(self) -> None:
         keys = []
