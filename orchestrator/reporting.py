@@ -155,7 +155,8 @@ def build_campaign_report(
     return build_report(
         campaign, campaign_records(store, campaign), plan, notes=notes,
         training_runs=runs, provenance=campaign_provenance(store, campaign),
-        reference=campaign_reference(campaign), sections=seed_sections(store, campaign, runs),
+        reference=campaign_reference(campaign, store.campaign(campaign).spec_yaml),
+        sections=seed_sections(store, campaign, runs),
     )
 
 
@@ -244,17 +245,33 @@ def write_tensorboard(store: Store, campaign: str) -> list[Path]:
 REFERENCE_DIR = Path(__file__).resolve().parent.parent / "campaigns" / "reference"
 
 
-def campaign_reference(campaign: str) -> Reference | None:
+def campaign_reference(campaign: str, spec_yaml: str = "") -> Reference | None:
     """The paper's published numbers shipped for ``campaign``: the file of
     ``campaigns/reference/`` whose ``campaigns`` list names it (a reduced campaign shares its
-    full one's), or None.
+    full one's), or None. A campaign run ``--as`` another name is found by the name its
+    spec gives (``spec_yaml``, as stored: the text before the rename).
 
     Raises:
         ResultsError: a shipped reference file does not load (file:line, field path).
     """
     from results.reference_file import reference_for
 
-    return reference_for(campaign, REFERENCE_DIR)
+    found = reference_for(campaign, REFERENCE_DIR)
+    spec_name = _spec_name(spec_yaml)
+    if found is None and spec_name and spec_name != campaign:
+        found = reference_for(spec_name, REFERENCE_DIR)
+    return found
+
+
+def _spec_name(spec_yaml: str) -> str | None:
+    import yaml
+
+    try:
+        doc = yaml.safe_load(spec_yaml) if spec_yaml else None
+    except yaml.YAMLError:  # stored specs were valid when stored; an import has none
+        return None
+    name = doc.get("name") if isinstance(doc, dict) else None
+    return name if isinstance(name, str) else None
 
 
 def write_files(files: Mapping[str, bytes], out_dir: Path) -> dict[str, Path]:

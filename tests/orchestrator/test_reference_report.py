@@ -81,3 +81,14 @@ def test_a_broken_reference_file_is_one_located_line_and_exit_2(
     assert "Traceback" not in err
     code, _, err = gc(capsys, "table", "lab", "--reference", str(refs / "lab.yaml"))
     assert code == 2 and "lab.yaml:7: sections[0].findings[0].ours.polcy" in err
+
+
+def test_a_campaign_run_under_another_name_keeps_its_papers_reference() -> None:
+    from orchestrator.reporting import campaign_reference
+
+    spec_yaml = (CAMPAIGNS / "seed004_touch_primitives_reduced.yaml").read_text()  # stored as given, before --as
+    renamed = campaign_reference("my_rerun", spec_yaml)
+    assert renamed is not None and "seed004_touch_primitives_reduced" in renamed.campaigns
+    assert campaign_reference("my_rerun") is None  # nothing else says where it came from
+    assert campaign_reference("my_rerun", "name: [not, a, name]") is None
+    assert campaign_reference("quickstart", (CAMPAIGNS / "quickstart.yaml").read_text()) is None
