@@ -74,7 +74,9 @@ class TouchPolicy:
             return None
         if contact.flexion_rate_dps > self.params["reject_dps"]:
             return {"reject": True, "flexion_rate_dps": contact.flexion_rate_dps}
-        base = {"contact_t": contact.t, "peak_g": round(contact.peak_g, 3), "peak_imu": contact.peak_imu}
+        base = {"contact_t": contact.t, "peak_g": round(contact.peak_g, 3), "peak_imu": contact.peak_imu,
+                "flexion_rate_dps": round(contact.flexion_rate_dps, 2),
+                "finger_flexion_dps": [round(float(v), 2) for v in contact.finger_flexion_dps]}
         if not self.primitives:
             return {**base, "primitive": "close_in_place", "translation": [0.0, 0.0, 0.0], "roll": 0.0}
         profiles = {n: p["profile"] for n, p in self.primitives.items()}

@@ -214,3 +214,36 @@ def test_the_giver_presses_a_heavy_bottle_onto_the_palm_with_a_few_newtons() -> 
     ep.run_for(0.9)
     assert ep.rec.contact_at_s is not None  # it reached the hand
     assert ep.grip_force() < 3.0 * ep.cfg["person_push_n"]  # the weld alone pressed 136 N here
+
+
+def test_a_light_ball_on_a_proximal_phalanx_bends_the_finger_back_and_is_felt() -> None:
+    """The phalanges give in hyperextension, so a touch near the knuckle moves the fingertip IMU."""
+    from workers.policies.touch_primitives import TouchPolicy
+    from workers.sim.catalog import get_object
+    from workers.sim.soft_hand.episode import Episode
+    from workers.sim.soft_hand.hand import SoftHandParams
+    from workers.sim.soft_hand.scene import SoftHandScene
+
+    def touched(hyperextension: float) -> tuple[bool, float]:
+        scene = SoftHandScene(get_object("table_tennis_ball"), SoftHandParams(hyperextension=hyperextension))
+        ep = Episode(scene, ZONES["P3"], np.random.default_rng(0))
+        start, end = ep.place(90.0)
+        ep.person_yields = True
+        ep.run_for(0.2)
+        ep.stop_after_touch_s = ep.cfg["reaction_s"]
+        ep.move_holder(start, start + (end - start) / np.linalg.norm(end - start) * 0.16, 0.25)
+        policy = TouchPolicy({}, None)
+        policy.reset(HANDOVER_CONTEXT)
+        q = scene.model.joint("index_prox_flex").qposadr[0]
+        lowest = 0.0
+        for _ in range(40):
+            ep.watch(policy, 1.0 / 60.0)
+            lowest = min(lowest, float(ep.data.qpos[q]))
+            if ep.rec.triggered:
+                break
+        return ep.rec.triggered, lowest
+
+    felt, bent = touched(0.3)
+    rigid_felt, rigid_bent = touched(0.0)
+    assert felt and bent < -0.05 < rigid_bent  # the finger gave way, and its nail IMU read the spike
+    assert not rigid_felt  # on a rigid extension stop the 2.7 g ball goes unseen

@@ -50,7 +50,7 @@ class EpisodeRecord:
     Attributes:
         triggered: the policy commanded a grasp.
         decision: the policy's grasp command (``primitive``, ``translation``, ``roll``).
-        rejected: contacts the policy rejected as bumps.
+        rejected: contacts the policy rejected as bumps (``rejected_flexion_dps``: their bump evidence).
         held_after_release / held_after_hold / held_after_hit: the checks, in order.
         hold_time_s: how long the object stayed in the hand after the release.
         hit_peak_g: the largest common-mode-rejected reading of the hit finger's IMU.
@@ -62,6 +62,7 @@ class EpisodeRecord:
     decided_at_s: float | None = None
     contact_at_s: float | None = None
     rejected: int = 0
+    rejected_flexion_dps: list[float] = field(default_factory=list)
     held_after_release: bool = False
     held_after_hold: bool = False
     held_after_hit: bool = False
@@ -288,6 +289,7 @@ class Episode:
                 continue
             if decision.get("reject"):
                 self.rec.rejected += 1
+                self.rec.rejected_flexion_dps.append(float(decision.get("flexion_rate_dps", float("nan"))))
                 continue
             self.rec.triggered = True
             self.rec.decided_at_s = float(self.data.time)

@@ -3,7 +3,8 @@
 One synergy motor pulls one tendon routed over all 14 flexion joints; every joint
 has a spring that opens it and a damper, so the fingers close together in free
 air and, once a phalanx is stopped by the object, the others keep flexing around
-it (the adaptive synergy). Finger pads and palm are soft contacts with a rubber
+it (the adaptive synergy); optionally a phalanx pushed from the palm side bends
+back a little (``hyperextension``). Finger pads and palm are soft contacts with a rubber
 glove's friction. Six IMUs, as the paper's glove: an accelerometer and a gyro on
 the back of each distal phalanx ("nail") and on the back of the hand (the
 reference IMU). The hand is mounted on a Cartesian wrist: three slide joints and
@@ -69,6 +70,18 @@ class SoftHandParams:
         motor_force: the motor's force limit on the tendon (N m per unit coupling): the grip.
         pad_friction: sliding friction of the glove (padded rubber).
         wrist_kp: stiffness of the Cartesian wrist servos (N/m; N m/rad for the roll).
+        hyperextension: how far (rad) each flexion joint can be bent back past straight.
+            The SoftHand's joints are rolling contacts held by elastic ligaments, not
+            hinges against a stop: pushed from the palm side a phalanx gives way (the
+            springs and the synergy servo pull it back). A rigid stop at 0 made a touch
+            on a proximal or intermediate phalanx invisible to the nail IMU: the whole
+            hand took the jolt, and common-mode rejection removed it (0.1 g from a
+            table-tennis ball at P3; 0.9 g once the finger gives 0.3 rad, about 17 deg).
+            Off (0, a rigid stop) by default: measured with 0.3 rad (2026-12-20), 5 of
+            110 handover touches went unseen instead of 8, but a finger pushed back on
+            contact no longer separates taps from handovers by the four fingers' mean
+            flexion rate (0 of 18 held-out taps over 42 deg/s), and the handovers did
+            not improve (21 vs 25 of 48 with the primitives): see the seed-004 issue notes.
     """
 
     joint_stiffness: float = 0.06
@@ -78,6 +91,7 @@ class SoftHandParams:
     motor_force: float = 0.2
     pad_friction: float = 1.1
     wrist_kp: float = 20000.0
+    hyperextension: float = 0.0
 
 
 def _thumb_axes() -> tuple[np.ndarray, np.ndarray]:
@@ -115,7 +129,7 @@ def _finger_xml(f: Finger, p: SoftHandParams) -> str:
         attrs = orient if i == 0 else ""
         out.append(f'<body name="{f.name}_{seg}" pos="{pos[0]:.5f} {pos[1]:.5f} {pos[2]:.5f}" {attrs}>')
         out.append(
-            f'<joint name="{f.name}_{seg}_flex" axis="0 1 0" limited="true" range="0 {rng}" '
+            f'<joint name="{f.name}_{seg}_flex" axis="0 1 0" limited="true" range="-{p.hyperextension} {rng}" '
             f'stiffness="{p.joint_stiffness * STIFFNESS_SCALE[i]:.4f}" damping="{p.joint_damping}" '
             'springref="0" armature="0.00002"/>'
         )

@@ -141,6 +141,7 @@ class Contact:
     peak_g: float
     peak_imu: int
     flexion_rate_dps: float
+    finger_flexion_dps: np.ndarray = field(default_factory=lambda: np.zeros(N_TIPS))
 
 
 @dataclass(slots=True)
@@ -192,10 +193,12 @@ class ContactDetector:
         # detected wrench and bottle taps): the mean reads at most 38 deg/s in a handover
         # and 47-132 in a tap. The thumb is left out: on its longer, heavier chain it
         # swings with every jolt of the wrist, whichever way the touch came.
-        flex = np.array(self.flex[max(0, c - 1) : c + 2])[:, 1:]
-        flexion = float(np.max(flex.mean(axis=1)))
+        around = np.array(self.flex[max(0, c - 1) : c + 2])
+        flexion = float(np.max(around[:, 1:].mean(axis=1)))
+        # Each finger's own reading, the sample of largest magnitude around the spike.
+        per_finger = around[np.argmax(np.abs(around), axis=0), np.arange(N_TIPS)]
         self.reset()
-        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu, flexion)
+        return Contact(c, self.times[c], window_vector(win), float(mags[imu]), imu, flexion, per_finger)
 
     def reset(self) -> None:
         """Forget the pending contact (the stream goes on)."""
