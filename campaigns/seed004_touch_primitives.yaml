@@ -36,7 +36,10 @@ objects: [screwdriver, wrench, reel, battery_aa, pliers, plier, hammer, hotglue_
 # around the spike exceeds this. The paper's 15 deg/s is its hardware's; on the simulated
 # hand a handover reads at most 38 deg/s and a wrench or bottle tap from above 47-132
 # (50 handovers, 16 taps, see workers/sim/soft_hand/imu.py), so the simulated campaigns
-# use 42, between the two.
+# use 42, between the two. Checked on held-out contacts (2026-12-20: 6 other objects at
+# 10 other zones, another seed; taps with hammer, screwdriver, pliers, torch): 5 of 55
+# handovers read over 42 (rejected: thumb zones I1/P1 and P6) and 16 of 20 taps were
+# rejected (80%; the paper 88%).
 policies:
   primitives:
     type: touch-primitives-v1

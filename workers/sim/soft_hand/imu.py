@@ -192,7 +192,11 @@ class ContactDetector:
         # Measured on the simulated hand (50 handovers of 5 objects at 10 zones, 16
         # detected wrench and bottle taps): the mean reads at most 38 deg/s in a handover
         # and 47-132 in a tap. The thumb is left out: on its longer, heavier chain it
-        # swings with every jolt of the wrist, whichever way the touch came.
+        # swings with every jolt of the wrist, whichever way the touch came. On held-out
+        # contacts (6 other objects at 10 other zones, taps with 4 other tools) a 42 deg/s
+        # threshold rejected 16 of 20 taps and 5 of 55 handovers (mostly thumb zones,
+        # whose touch flexes the four fingers with the jolt). The paper's reading of the
+        # IMU that saw the spike does worse here: that is often the thumb, swinging.
         around = np.array(self.flex[max(0, c - 1) : c + 2])
         flexion = float(np.max(around[:, 1:].mean(axis=1)))
         # Each finger's own reading, the sample of largest magnitude around the spike.
