@@ -80,8 +80,9 @@ class SoftHandParams:
             Off (0, a rigid stop) by default: measured with 0.3 rad (2026-12-20), 5 of
             110 handover touches went unseen instead of 8, but a finger pushed back on
             contact no longer separates taps from handovers by the four fingers' mean
-            flexion rate (0 of 18 held-out taps over 42 deg/s), and the handovers did
-            not improve (21 vs 25 of 48 with the primitives): see the seed-004 issue notes.
+            flexion rate (0 of 18 held-out taps over 42 deg/s), and fewer handovers held:
+            43 vs 57 of 96 with the primitives (6 objects x 8 zones x 2 seeds; the object
+            was not in the hand at the release in 45 vs 24).
     """
 
     joint_stiffness: float = 0.06
