@@ -34,6 +34,7 @@ from workers.sim.five_finger.hand import (
     _LENGTHS,
     _RADIUS,
     FINGERS,
+    GRIP_MOMENT_ARMS,
     PALM_HALF,
     HandOptions,
     build_palm,
@@ -75,7 +76,7 @@ class FiveFingerGripHand:
     default_preshape = 0.0
     approach_standoff_m = (0.0, -0.025, 0.0)
     taxels: tuple[int, int] = (5, 5)
-    motor_kp: float = 0.5
+    motor_kp: float = 0.25
     motor_max_torque: float = 0.3
     preshape_kp: float = 0.5
     preshape_max_torque: float = 0.4
@@ -91,8 +92,10 @@ class FiveFingerGripHand:
 
     @property
     def motor_ranges(self) -> tuple[tuple[float, float], ...]:
-        thumb = (0.0, sum(hi for _, hi in _THUMB_RANGES))
-        long_finger = (0.0, min(_FLEXOR_RANGE[1], sum(hi for _, hi in _FLEX_RANGE.values())))
+        # The tendon's length is sum(arm * angle) (hand.GRIP_MOMENT_ARMS).
+        thumb = (0.0, sum(a * hi for a, (_, hi) in zip(GRIP_MOMENT_ARMS, _THUMB_RANGES, strict=True)))
+        fully_curled = sum(a * hi for a, (_, hi) in zip(GRIP_MOMENT_ARMS, _FLEX_RANGE.values(), strict=True))
+        long_finger = (0.0, min(_FLEXOR_RANGE[1], fully_curled))
         return (thumb, *(long_finger for _ in FINGERS[1:]), THUMB_ABD_RANGE)
 
     @property

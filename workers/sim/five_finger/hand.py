@@ -84,6 +84,11 @@ _FLEXOR_RANGE = (0.0, 4.5)
 # Under grip actuation the springs only share the tendon's pull out (same ratios, softer):
 # seed 001's torques (at most 1.5 N m over five fingers) must squeeze, not hold springs.
 _GRIP_SPRING_SCALE = 0.3
+# Under grip actuation the flexor's moment arm shrinks from MCP to DIP, as a finger's
+# flexor tendon's does (and as a linkage finger's coupling does): the torque command is
+# the MCP's, and a fingertip contact feels it over the whole finger's lever rather than
+# over the distal phalanx alone (unit arms put the full torque on a 2 cm phalanx).
+GRIP_MOMENT_ARMS = (1.0, 0.75, 0.5)  # MCP, PIP, DIP (thumb: its MCP, PIP, DIP)
 _ABD_SPRING = 0.3  # N m / rad: the passive spread of index and pinky when nothing actuates it
 # The pad (flexor side) of each finger in its phalanx frame: fingers curl to -z, the thumb to -y.
 PAD_ANGLE = {"thumb": math.pi, "index": -math.pi / 2, "middle": -math.pi / 2, "ring": -math.pi / 2,
@@ -313,8 +318,9 @@ def _finger(palm: ET.Element, finger: str, tendon: ET.Element, sensor: ET.Elemen
         parent, x = body, length
     if finger != "thumb" or opts.grip_actuation:
         flex = _sub(tendon, "fixed", name=f"T_{finger}_flex")
-        for joint in joint_names:
-            _sub(flex, "joint", joint=joint, coef=1)
+        arms = GRIP_MOMENT_ARMS if opts.grip_actuation else (1.0, 1.0, 1.0)
+        for joint, arm in zip(joint_names, arms, strict=True):
+            _sub(flex, "joint", joint=joint, coef=f"{arm:.6g}")
 
 
 def _taxels(body: ET.Element, sensor: ET.Element, finger: str, length: float, radius: float,
