@@ -276,6 +276,11 @@ class RLMPFactory:
                 seed = int(np.random.default_rng([int(job.seed), 7, e, i]).integers(2**31))
                 out = episodes.run(obj, TorqueGraspPolicy(grip, int(hyper["decision_every"])), seed)
                 state["tables"][obj] = q.tolist()
+                if out.success and int(hyper["dcnn_grasps"]) > 0:
+                    # Sec. 4.4: the DCNN learns from "data successfully grasped in RL experiments".
+                    frames = [np.round(f, 4).tolist() for f in grip.frames if float(np.sum(f)) > DCNN_MIN_PRESSURE_N]
+                    if frames:
+                        state.setdefault("dcnn_pool", []).append({"object": obj, "frames": frames})
                 successes.append(float(out.success))
                 returns.append(grip.ret)
                 max_dq = max(max_dq, grip.max_dq)
@@ -302,8 +307,10 @@ def _train_dcnn(factory: RLMPFactory, state: Mapping[str, Any], hyper: Mapping[s
 
     meta = {"tables": state["tables"], "objects": state["objects"], "algorithm": factory.algorithm,
             "params": dict(job.policy_params), "hyper": dict(hyper), "baseline_grip_nm": state["baseline_grip_nm"]}
-    recorded: list[dict[str, Any]] = []
-    touched: list[dict[str, Any]] = []
+    # Sec. 4.4: "the training utilized various types of data successfully grasped in RL
+    # experiments": the successful grasps of the online-learning epochs, then these greedy ones.
+    recorded: list[dict[str, Any]] = [dict(g) for g in state.get("dcnn_pool", [])]
+    touched: dict[str, list[dict[str, Any]]] = {}
     n_fingers = 1
     for i, obj in enumerate(job.objects):
         for g in range(int(hyper["dcnn_grasps"])):
@@ -317,21 +324,26 @@ def _train_dcnn(factory: RLMPFactory, state: Mapping[str, Any], hyper: Mapping[s
             # Snapshots where the pads feel the object (an empty hand says nothing of it).
             frames = [f for f in controller._inner.frames if float(np.sum(f)) > DCNN_MIN_PRESSURE_N]
             if frames:
-                touched.append({"object": obj, "frames": frames})
+                touched.setdefault(obj, []).append({"object": obj, "frames": frames})
                 if out.success:
-                    recorded.append(touched[-1])
-    # The paper trains on successful grasps; where fewer than two objects have any, on
-    # every grasp whose pads felt the object (recorded as such in the summary).
-    source = "successful grasps"
-    if len({r["object"] for r in recorded}) < 2:
-        recorded, source = touched, "every grasp that touched the object (too few successful grasps)"
+                    recorded.append(touched[obj][-1])
+    # An object no grasp held: its snapshots come from the greedy grasps whose pads felt it
+    # (per object, recorded as such in the summary), so it is still a class to recognise.
+    source: dict[str, str] = {}
+    for obj in job.objects:
+        n_ok = sum(1 for r in recorded if r["object"] == obj)
+        if n_ok >= 3 or not touched.get(obj):
+            source[obj] = f"{n_ok} successful grasps"
+        else:
+            recorded = [r for r in recorded if r["object"] != obj] + touched[obj]
+            source[obj] = f"{len(touched[obj])} greedy grasps that touched it ({n_ok} successful: too few)"
     data = snapshots_from_episodes(recorded, list(job.objects), n_fingers, int(hyper["dcnn_taxel_cols"]))
     res = train_dcnn(data, seed=int(job.seed), loss=str(hyper["dcnn_loss"]),
                      max_epochs=int(hyper["dcnn_max_epochs"]), threads=int(getattr(job, "cpus", 1)),
                      on_epoch=lambda e, m: session.log(int(state["epoch"]) + e, {f"dcnn/{k}": v for k, v in m.items()}))
     summary = res.summary()
     summary["grasps_kept"] = len(recorded)
-    summary["snapshots_from"] = source
+    summary["snapshots_from"] = "; ".join(f"{o}: {src}" for o, src in source.items())
     summary["image_shape"] = list(data.images.shape[1:])
     summary["state_dict_b64"] = base64.b64encode(res.state_dict).decode()
     return summary

@@ -9,7 +9,11 @@ survives four poolings), dropout 0.5, a 512-unit ReLU layer and a softmax over
 the classes. Training follows Sec. 4.4: Adam (lr 1e-3), batches of 32, early
 stopping after 10 epochs without a better validation loss; the loss is Sec.
 3.3's mean squared error between the softmax and the one-hot class (``loss:
-cross_entropy`` is the usual alternative).
+cross_entropy`` is the usual alternative). Classes are balanced the standard way
+(scikit-learn's ``class_weight="balanced"``): each training snapshot's loss is
+weighted ``n / (k n_c)`` for its class's count ``n_c`` among ``n`` snapshots of ``k``
+classes, so a class with many snapshots (a long successful hold) does not buy the
+network's accuracy; the logistic regression uses the same weights.
 
 Snapshots are split by *grasp*, never by frame: every frame of one grasp goes to
 the same split, so the test set holds grasps the network never saw. A
@@ -142,11 +146,18 @@ def train_dcnn(
     gen = torch.Generator().manual_seed(seed)
     xt, yt = torch.from_numpy(x), torch.from_numpy(y)
 
+    counts = np.bincount(y[tr], minlength=n_classes).astype(np.float64)
+    weights = torch.from_numpy(np.where(counts > 0, len(tr) / (n_classes_seen(counts) * np.maximum(counts, 1)), 0.0)
+                               .astype(np.float32))
+
     def batch_loss(logits: Any, target: Any) -> Any:
+        w = weights[target]
         if loss == "mse":
             onehot = torch.nn.functional.one_hot(target, n_classes).float()
-            return torch.nn.functional.mse_loss(torch.softmax(logits, dim=1), onehot)
-        return torch.nn.functional.cross_entropy(logits, target)
+            per = ((torch.softmax(logits, dim=1) - onehot) ** 2).mean(dim=1)
+        else:
+            per = torch.nn.functional.cross_entropy(logits, target, reduction="none")
+        return (w * per).sum() / w.sum()
 
     def evaluate(idx: np.ndarray) -> tuple[float, float, np.ndarray]:
         model.eval()
@@ -186,7 +197,7 @@ def train_dcnn(
     _, _, pred = evaluate(te)
     result.y_true, result.y_pred = y[te].tolist(), pred.tolist()
     flat = x.reshape(len(x), -1)
-    baseline = LogisticRegression(max_iter=2000).fit(flat[tr], y[tr])
+    baseline = LogisticRegression(max_iter=2000, class_weight="balanced").fit(flat[tr], y[tr])
     result.y_pred_baseline = baseline.predict(flat[te]).astype(int).tolist()
     import io
 
@@ -194,6 +205,11 @@ def train_dcnn(
     torch.save(model.state_dict(), buf)
     result.state_dict = buf.getvalue()
     return result
+
+
+def n_classes_seen(counts: np.ndarray) -> int:
+    """How many classes have at least one training snapshot (the ``k`` of the balanced weights)."""
+    return max(1, int(np.count_nonzero(counts)))
 
 
 def snapshots_from_episodes(episodes: Sequence[Mapping[str, Any]], classes: Sequence[str], n_fingers: int,
