@@ -146,9 +146,7 @@ def train_dcnn(
     gen = torch.Generator().manual_seed(seed)
     xt, yt = torch.from_numpy(x), torch.from_numpy(y)
 
-    counts = np.bincount(y[tr], minlength=n_classes).astype(np.float64)
-    weights = torch.from_numpy(np.where(counts > 0, len(tr) / (n_classes_seen(counts) * np.maximum(counts, 1)), 0.0)
-                               .astype(np.float32))
+    weights = torch.from_numpy(balanced_class_weights(y[tr], n_classes).astype(np.float32))
 
     def batch_loss(logits: Any, target: Any) -> Any:
         w = weights[target]
@@ -207,9 +205,15 @@ def train_dcnn(
     return result
 
 
-def n_classes_seen(counts: np.ndarray) -> int:
-    """How many classes have at least one training snapshot (the ``k`` of the balanced weights)."""
-    return max(1, int(np.count_nonzero(counts)))
+def balanced_class_weights(labels: np.ndarray, n_classes: int) -> np.ndarray:
+    """Per-class loss weights ``n / (k n_c)`` (scikit-learn's ``class_weight="balanced"``).
+
+    ``n`` snapshots, ``k`` classes present, ``n_c`` of class c; an absent class weighs 0.
+    Every class then carries the same total weight in the loss, whatever its snapshot count.
+    """
+    counts = np.bincount(np.asarray(labels, dtype=np.int64), minlength=n_classes).astype(np.float64)
+    k = max(1, int(np.count_nonzero(counts)))
+    return np.asarray(np.where(counts > 0, counts.sum() / (k * np.maximum(counts, 1.0)), 0.0))
 
 
 def snapshots_from_episodes(episodes: Sequence[Mapping[str, Any]], classes: Sequence[str], n_fingers: int,
@@ -227,5 +231,5 @@ def snapshots_from_episodes(episodes: Sequence[Mapping[str, Any]], classes: Sequ
     return SnapshotSet(np.stack(images), np.array(labels), np.array(grasps), tuple(classes))
 
 
-__all__ = ["DCNNResult", "SnapshotSet", "build_model", "snapshots_from_episodes", "split_by_grasp",
+__all__ = ["DCNNResult", "SnapshotSet", "balanced_class_weights", "build_model", "snapshots_from_episodes", "split_by_grasp",
            "tactile_image", "train_dcnn"]

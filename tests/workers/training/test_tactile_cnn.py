@@ -9,6 +9,7 @@ import torch
 from workers.errors import WorkerError
 from workers.training.tactile_cnn import (
     SnapshotSet,
+    balanced_class_weights,
     build_model,
     split_by_grasp,
     tactile_image,
@@ -73,3 +74,11 @@ def test_one_class_is_refused() -> None:
     one = SnapshotSet(d.images[d.labels == 0], d.labels[d.labels == 0], d.grasps[d.labels == 0], ("a",))
     with pytest.raises(WorkerError, match="at least two objects"):
         train_dcnn(one)
+
+
+def test_balanced_weights_give_every_class_the_same_total_weight() -> None:
+    # 12 paper-cup frames, 3 doll frames, no ball: each present class weighs 7.5 in all.
+    labels = np.array([3] * 12 + [0] * 3)
+    w = balanced_class_weights(labels, 4)
+    assert w[1] == w[2] == 0.0
+    assert w[3] * 12 == pytest.approx(w[0] * 3) == pytest.approx(len(labels) / 2)
