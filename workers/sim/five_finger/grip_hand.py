@@ -76,6 +76,9 @@ class FiveFingerGripHand:
     default_preshape = 0.0
     approach_standoff_m = (0.0, -0.025, 0.0)
     taxels: tuple[int, int] = (5, 5)
+    # Compliant: a position command (the glove's, a scripted closure) squeezes with kp per rad
+    # past contact, so the grip window of a cup (~0.08 N m a finger) spans 0.3 rad of the
+    # tendon's travel, not 0.16 rad (3.6%, less than one operator adjustment) as at 0.5.
     motor_kp: float = 0.25
     motor_max_torque: float = 0.3
     preshape_kp: float = 0.5
