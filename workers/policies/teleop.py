@@ -31,8 +31,13 @@ finger: harder, less even grips.
 Both react to a slip (Johansson & Westling's grip reflex): when the produce moves
 in the hand by ``SLIP_M`` (felt sooner than seen) during the carry, the operator tightens the grip by
 ``SLIP_GAIN`` after a reaction time (0.1 s felt, 0.3 s seen), at most
-``MAX_SLIP_REFLEXES`` times. Whether the reflex catches the produce is what makes
-some demonstrations complete and others slip, which the ratings then sort.
+``MAX_SLIP_REFLEXES`` times. Feeling (haptic) the produce slide as it comes off the
+table, she also stops raising the hand until the tighter grip is there (for at most
+``MAX_WAIT_S``): the loading phase of a human lift lasts until the grip matches the load.
+Without that hold a soft lettuce, gripped near the top of its large head, slid out of
+the hand while the reflex was still tightening (10% of lettuce demonstrations carried;
+35-40% with it, the paper's operator 46-68%). Whether the reflex catches the produce is
+what makes some demonstrations complete and others slip, which the ratings then sort.
 
 The commanded wrist pose and motor targets are ``a``; the observation and the
 exoskeleton's joint angles (eq. 2 inverted: MCP from the motor command, PIP
@@ -174,6 +179,7 @@ class TeleopPolicy:
         self.centre: np.ndarray | None = None  # where the produce sat in the hand when gripped
         self.clock = 0.0  # the operator's position along the plan (s)
         self.waited = 0.0
+        self.lift_held = 0.0  # how long the lift was held for a felt slip
         self.frozen = np.full(self.n_fingers, np.nan)  # non-haptic: where each finger stopped
         self.motor_cmd = plan.motor_target(0.0).astype(float)
         self.grasp = plan.phase("grasp")
@@ -199,6 +205,13 @@ class TeleopPolicy:
         if self.clock < g.start_s <= self.clock + self.speed * dt:
             self.clock = g.start_s  # the hand is around the produce: pause before closing
             self.hesitating = self.hesitation
+            return
+        if (self.haptic and (self.slip_timer >= 0 or self.rearm_pending)
+                and self.plan.phase_at(self.clock).name == "lift" and self.lift_held < MAX_WAIT_S):
+            # Feeling the produce slide as it comes off the table, she stops raising the hand
+            # until the tighter grip is there (the loading phase of Johansson & Westling 1984
+            # lasts until grip force matches the load); seeing it (non-haptic) comes too late.
+            self.lift_held += dt
             return
         closing_done = g.start_s + 0.7 * g.duration_s
         if not gripped and closing_done <= self.clock < g.end_s and self.waited < MAX_WAIT_S:
