@@ -235,11 +235,13 @@ class SVRFactory:
 
 # Stages whose end the demonstrator marked by where the hand was, not by a clock: the
 # lift ends once the produce is up, the placement once it is down. A stage ends at its
-# nominal time only if the wrist is within this many demonstrated spreads of where the
-# demonstrations ended it (at least STAGE_END_TOL_M), else it runs on, by at most
-# STAGE_OVERRUN of its nominal length.
+# nominal time only if the wrist is within STAGE_END_TOL_M of the mean height where the
+# demonstrations ended it, else it runs on, by at most STAGE_OVERRUN of its nominal length.
+# Not within a band of their spread: the end heights spread by where the produce sat in
+# the operator's hand (a soft lettuce sags 1-3 cm), not by how far above the table she let
+# go (she let go once it was down), so a 3-spread band (2 cm for lettuce) opened the hand
+# with the produce still 2-3 cm up, and it dropped.
 HEIGHT_STAGES = ("lift", "place")
-STAGE_END_SPREADS = 3.0
 STAGE_END_TOL_M = 0.005
 STAGE_OVERRUN = 0.6
 
@@ -365,7 +367,7 @@ class SVRPolicy:
                 break
             end = self._stage_ends.get(phase.name)
             if end is not None and elapsed < phase.duration_s * (1.0 + STAGE_OVERRUN):
-                tol = max(STAGE_END_SPREADS * end["end_z_sd"], STAGE_END_TOL_M)
+                tol = STAGE_END_TOL_M
                 rising = end["end_z"] > end["start_z"]
                 short = end["end_z"] - height if rising else height - end["end_z"]
                 if short > tol:
