@@ -11,6 +11,7 @@
 from __future__ import annotations
 
 import json
+from typing import Any
 
 import numpy as np
 import pytest
@@ -18,8 +19,9 @@ import pytest
 from workers.demonstrations.demoset import DemonstrationSet
 from workers.policies.context import PolicyContext
 from workers.policies.impedance import gentle, mean_trial_force
-from workers.policies.svr import STAGE_OVERRUN, load_model, svr
+from workers.policies.svr import STAGE_END_TOL_M, STAGE_OVERRUN, load_model, svr
 from workers.policies.svr_model import InputScaling, SVRFit, fit_rbf
+from workers.policies.teleop import MAX_WAIT_S, TeleopPolicy
 from workers.sim.plan import PHASES, make_plan
 from workers.stations.context import TargetCommand
 
@@ -29,11 +31,12 @@ STEPS = (20, 20, 15, 25, 15, 25)
 HOLD_N = 0.4  # mean taxel force while the produce is held (N)
 
 
-def carry_set(n_demos: int = 6, seed: int = 0) -> DemonstrationSet:
+def carry_set(n_demos: int = 6, seed: int = 0, sag_sd: float = 0.0) -> DemonstrationSet:
     """Demonstrations of a whole move: the wrist goes down, closes, lifts 12 cm, carries, sets down.
 
     While carrying, the motors sit still within ~0.002 rad (the grip is steady), as the
-    simulated operator's do.
+    simulated operator's do. ``sag_sd``: the spread of how far the produce sat below its
+    grasped place in the hand, so of the wrist height at which it was down on the table.
     """
     rng = np.random.default_rng(seed)
     records = []
@@ -47,7 +50,8 @@ def carry_set(n_demos: int = 6, seed: int = 0) -> DemonstrationSet:
         z[lift] = 0.13 + np.linspace(0, 0.12, int(lift.sum()))
         z[phase == 3] = 0.25
         place = phase == 4
-        z[place] = 0.25 - np.linspace(0, 0.12, int(place.sum()))
+        sag = abs(rng.normal(0.0, sag_sd)) if sag_sd else 0.0
+        z[place] = 0.25 - np.linspace(0, 0.12 - sag, int(place.sum()))
         z[phase == 0] = 0.13 + np.linspace(0.06, 0, STEPS[0])
         g = np.zeros((n, 7))
         g[:, 1] = np.where(phase == 3, np.linspace(0, 0.15, n), 0.0)
@@ -104,43 +108,63 @@ def test_stage_models_share_the_moves_scaling_so_the_kernel_stays_active_while_c
     assert np.median(_max_kernel(alone, probe)) < 0.05
 
 
+PLAN = make_plan([0.0, 0.0, 0.79], (0.04, 0.04, 0.04), start_pose=[0, 0, 1.0, 1, 0, 0, 0], table_z=0.75,
+                 duration_s=8.0)
+
+
+def stages_seen(ds: DemonstrationSet, height_in_place: float, t_end: float) -> tuple[dict[str, Any], list[tuple[float, str]]]:
+    """The SVR's stage at each step when the wrist follows the demonstrated heights, except
+    that in the placement it is at ``height_in_place``."""
+    artifact = svr.fit([ds], object_id="navel_orange", policy_params={}, train={"max_samples": 300}, seed=0)
+    ends = load_model(artifact).meta["stage_ends"]
+    policy = svr({}, artifact)
+    policy.reset(PolicyContext(spec=None, object="navel_orange", dt=DT, plan=PLAN, targets_to_action=TargetCommand))
+    seen = []
+    t = PLAN.phase("approach").end_s
+    while t < t_end:
+        name = PLAN.phase_at(t).name
+        if name == "lift":
+            h = ends["lift"]["end_z"]
+        elif name in ("transport", "grasp"):
+            h = ends["lift"]["end_z"] if name == "transport" else ends["lift"]["start_z"]
+        else:
+            h = height_in_place
+        seen.append((t, policy._current_stage(t, h)))
+        t += DT
+    return ends, seen
+
+
 def test_placement_runs_on_until_the_wrist_is_down() -> None:
     """Physical fact: opening the hand 4 cm above the table drops the produce; the demonstrator
     opened it once the produce was down. Margin: the policy stays in 'place' past the clock
-    while the wrist is 4 cm (> 3 demonstrated spreads, >= 5 mm) too high, at most 60% longer."""
+    while the wrist is 4 cm (> STAGE_END_TOL_M) too high, at most 60% longer."""
     ds = carry_set()
-    model = load_model(svr.fit([ds], object_id="navel_orange", policy_params={}, train={"max_samples": 300}, seed=0))
-    ends = model.meta["stage_ends"]
+    ends = load_model(svr.fit([ds], object_id="navel_orange", policy_params={}, train={"max_samples": 300},
+                              seed=0)).meta["stage_ends"]
     assert ends["place"]["end_z"] < ends["place"]["start_z"] and ends["lift"]["end_z"] > ends["lift"]["start_z"]
-    plan = make_plan([0.0, 0.0, 0.79], (0.04, 0.04, 0.04), start_pose=[0, 0, 1.0, 1, 0, 0, 0], table_z=0.75,
-                     duration_s=8.0)
-    place = plan.phase("place")
-
-    def stage_after(height_in_place: float, t_end: float) -> list[tuple[float, str]]:
-        policy = svr({}, svr.fit([ds], object_id="navel_orange", policy_params={}, train={"max_samples": 300},
-                                 seed=0))
-        policy.reset(PolicyContext(spec=None, object="navel_orange", dt=DT, plan=plan, targets_to_action=TargetCommand))
-        seen = []
-        t = plan.phase("approach").end_s
-        while t < t_end:
-            name = plan.phase_at(t).name
-            if name == "lift":
-                h = ends["lift"]["end_z"]
-            elif name in ("transport", "grasp"):
-                h = ends["lift"]["end_z"] if name == "transport" else ends["lift"]["start_z"]
-            else:
-                h = height_in_place
-            seen.append((t, policy._current_stage(t, h)))
-            t += DT
-        return seen
-
-    down = stage_after(ends["place"]["end_z"], place.end_s + 0.1)
+    place = PLAN.phase("place")
+    _, down = stages_seen(ds, ends["place"]["end_z"], place.end_s + 0.1)
     assert down[-1][1] == "release"  # at its end height, placement ends on the clock
-    high = stage_after(ends["place"]["end_z"] + 0.04, place.end_s + place.duration_s)
+    _, high = stages_seen(ds, ends["place"]["end_z"] + 0.04, place.end_s + place.duration_s)
     in_place = [t for t, s in high if s == "place"]
     assert max(in_place) > place.end_s + 0.3 * place.duration_s
     assert max(in_place) < place.end_s + STAGE_OVERRUN * place.duration_s + 2 * DT
     assert high[-1][1] == "release"  # bounded: it does not wait for ever
+
+
+def test_placement_is_not_over_within_the_spread_of_where_the_produce_sat_in_the_hand() -> None:
+    """Physical fact: the demonstrated end heights of the placement spread by how low the
+    produce sat in the operator's hand (a soft lettuce sags 1-3 cm), not by how high above the
+    table she let go: she let go once it was down. Margin: with end heights spread ~1 cm, a
+    wrist 1.2 cm above their mean (inside a 3-spread band, over 2x STAGE_END_TOL_M) still places."""
+    ds = carry_set(sag_sd=0.012)
+    ends = load_model(svr.fit([ds], object_id="navel_orange", policy_params={}, train={"max_samples": 300},
+                              seed=0)).meta["stage_ends"]
+    spread = ends["place"]["end_z_sd"]
+    assert 3 * spread > 0.012 > 2 * STAGE_END_TOL_M
+    place = PLAN.phase("place")
+    _, seen = stages_seen(ds, ends["place"]["end_z"] + 0.012, place.end_s + 0.2)
+    assert seen[-1][1] == "place"
 
 
 def test_the_gentle_threshold_is_the_whole_trial_mean_below_the_holding_force() -> None:
@@ -157,3 +181,45 @@ def test_the_gentle_threshold_is_the_whole_trial_mean_below_the_holding_force() 
     doc = json.loads(gentle.fit([ds], object_id=None, policy_params={}, train={}, seed=0))
     assert doc["mean_taxel_force_n"] == pytest.approx(threshold)
     assert gentle({}, gentle.fit([ds], object_id=None, policy_params={}, train={}, seed=0)).threshold_n == threshold
+
+
+def _operator_in_lift(haptic: bool) -> TeleopPolicy:
+    """An operator whose clock is at the start of the lift, one felt slip being reacted to."""
+    plan = make_plan([0.0, 0.0, 0.79], (0.065, 0.065, 0.055), start_pose=[0, 0, 1.0, 1, 0, 0, 0],
+                     table_z=0.75, duration_s=8.0)
+    op = TeleopPolicy({"haptic": haptic})
+    op.plan, op.dt, op.grasp = plan, DT, plan.phase("grasp")
+    op.clock = plan.phase("lift").start_s + DT
+    op.hesitating, op.waited, op.lift_held, op._t, op.speed = 0.0, 0.0, 0.0, op.clock, 1.0
+    op.slip_timer, op.rearm_pending = 0.05, False
+    return op
+
+
+def test_a_haptic_operator_holds_the_lift_while_a_felt_slip_is_being_caught() -> None:
+    """Physical fact (Johansson & Westling 1984): a person who feels the object slide as it
+    comes off the table does not raise the hand on until the grip matches the load. Margin:
+    the haptic operator's clock stays put while the reflex is pending and until the tighter
+    grip is there, for at most MAX_WAIT_S; without feedback she sees the slip too late and
+    lifts on at her pace."""
+    op = _operator_in_lift(haptic=True)
+    start = op.clock
+    for _ in range(5):
+        op._advance_clock(gripped=False)
+    assert op.clock == start
+    op.slip_timer, op.rearm_pending = -1.0, True  # tightening: not yet at the new grip
+    op._advance_clock(gripped=False)
+    assert op.clock == start
+    for _ in range(int(MAX_WAIT_S / DT) + 2):
+        op._advance_clock(gripped=False)
+    assert op.clock > start  # bounded: the hold ends
+    assert op.lift_held == pytest.approx(MAX_WAIT_S, abs=DT + 1e-9)
+    op.rearm_pending = False
+    op.lift_held = 0.0
+    before = op.clock
+    op._advance_clock(gripped=True)
+    assert op.clock > before  # nothing slipping: she lifts on
+
+    blind = _operator_in_lift(haptic=False)
+    before = blind.clock
+    blind._advance_clock(gripped=True)
+    assert blind.clock > before
