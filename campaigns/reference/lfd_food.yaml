@@ -11,6 +11,17 @@ sections:
   - id: fig6_left
     title: "Fig. 6 (left): the policies on the produce they were tailored for"
     where: {section: V-D, figure: Fig. 6}
+    note: >-
+      Where ours still differ (full lfd_food, 2026-12-20). SVR-WHT on its trained produce is
+      near the paper's 100% but not at it (aubergine 90%, pepper 97%, lettuce 87%: the
+      lettuce's soft head still slips from some grips). Misimi et al. is not beaten: our
+      non-haptic operator, squeezing past the visible stop, carries pepper, orange and lettuce
+      in most of her demonstrations and her harder grips bruise nothing (the bruise
+      thresholds, 6-11 N per pad, sit above what she, or the strong impedance grasp, applies),
+      so Misimi ties SVR-WHT at 100% on four produce and the Wilcoxon has only 5 non-zero
+      pairs (no p below 0.0625 is possible); it loses on the beef and plum tomatoes only. The
+      z interval then contains 1.997 only because it is wide; p stays far above 0.05.
+      Tangerine is carried by the orange-trained policies (it is not too small for this hand).
     findings:
       - id: svr_wht_trained
         claim: SVR-WHT reaches 100% on every trained produce
