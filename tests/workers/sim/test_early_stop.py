@@ -102,16 +102,24 @@ def test_early_stop_gives_the_full_length_outcome_for_every_policy_family(
 def test_an_svr_trial_that_stops_early_scores_as_its_full_run(
     fitted: tuple[ArtifactStore, dict[str, str]],
 ) -> None:
-    """SVR-v1 fitted on the orange and tried on the aubergine (a transfer trial) never lifts
-    it; seed 1 is decided early (``not_lifted``), with the full-length outcome."""
+    """SVR-v1 fitted on four orange demonstrations and tried on the heavier beef tomato (a
+    transfer trial) fails to lift it; a seed decided early as ``not_lifted`` has the
+    full-length outcome (and every seed before it, decided or not, too). (The aubergine was
+    the case until the operator's lift hold changed the demonstrations; its seeds 0-3 are
+    now never lifted but not decided early either.)"""
     import dataclasses
 
     store, keys = fitted
     key = keys["svr-v1"]
-    full, early = (
-        run_trial(dataclasses.replace(_spec("svr-v1", 1, stop, key), object="aubergine"), store.get(key))
-        for stop in (False, True)
-    )
-    assert full.outcome is not None and early.outcome is not None and early.mcap is not None
-    assert [e["data"]["reason"] for e in _stop_events(early.mcap)] == ["not_lifted"]
-    assert early.outcome.to_dict() == full.outcome.to_dict()
+    for seed in range(4):
+        full, early = (
+            run_trial(dataclasses.replace(_spec("svr-v1", seed, stop, key), object="beef_tomato"), store.get(key))
+            for stop in (False, True)
+        )
+        assert full.outcome is not None and early.outcome is not None and early.mcap is not None
+        assert early.outcome.to_dict() == full.outcome.to_dict(), seed
+        if [e["data"]["reason"] for e in _stop_events(early.mcap)] == ["not_lifted"]:
+            assert full.outcome.extras.get("lifted_at_s") is None
+            break
+    else:
+        pytest.fail("no seed of the orange-trained SVR on the beef tomato was decided as not lifted")
