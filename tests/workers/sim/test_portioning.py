@@ -147,3 +147,20 @@ def test_the_portioning_env_renders_for_sb3s_vec_env_helpers(monkeypatch: pytest
         venv.close()
     assert frame is not None and frame.shape[2] == 3 and frame.dtype == np.uint8
     assert venv.get_attr("metadata")[0]["render_modes"] == ["rgb_array", "depth_array"]
+
+
+def test_the_env_passes_gymnasiums_checker_and_a_seed_replays_its_grasps() -> None:
+    from gymnasium.utils.env_checker import check_env
+
+    from workers.sim.portioning.env import PortioningEnv
+
+    env = PortioningEnv("spaghetti", augmentation=True, **SMALL)
+    check_env(env, skip_render_check=True)  # seeded reset and step determinism among its checks
+    # After grasps on the tray, a seeded reset starts that seed's pile again: same view, same grasp.
+    action = np.array([0.2, -0.1, 0.5, 0.3])
+    first, _ = env.reset(seed=21)
+    _, _, _, _, a = env.step(action)
+    env.step(-action)
+    again, _ = env.reset(seed=21)
+    _, _, _, _, b = env.step(action)
+    assert np.array_equal(first["image"], again["image"]) and a["grasped_g"] == b["grasped_g"]

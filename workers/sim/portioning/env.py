@@ -20,7 +20,10 @@ Reward: ``c exp(-(w - mu)^2 / (2 sigma^2))`` of the grasped weight w (Eq. 7), in
 is truncated after ``max_grasps`` attempts. The tray is refilled with a fresh
 pile every ``replenish_every`` grasps (the paper replaced its spaghetti every
 1000), when it holds under ``REFILL_BELOW`` of its load (strands lost over the
-walls), and whenever ``reset(options={"new_pile": True})`` asks.
+walls), and whenever ``reset(options={"new_pile": True})`` asks. A seeded
+``reset(seed=s)`` always starts the pile of seed s (cached after its first
+settle), so that the same seed and actions give the same grasps (gymnasium's
+seeding contract, checked by ``check_env``); an unseeded reset keeps the tray.
 
 ``augmentation=True`` applies the paper's data augmentation to what the agent
 sees (training only): image noise, a depth gain and offset (the depth analogue
@@ -166,7 +169,8 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         super().reset(seed=seed)
         options = options or {}
         depleted = self.scene.last_weight_g < REFILL_BELOW * self.tray_load_g
-        if not self._has_pile or options.get("new_pile") or depleted or self._grasps_on_pile >= self.replenish_every:
+        renew = seed is not None or options.get("new_pile") or self._grasps_on_pile >= self.replenish_every
+        if renew or not self._has_pile or depleted:
             self._fresh_pile(seed)
             self._grasps_on_pile = 0
             self._has_pile = True
