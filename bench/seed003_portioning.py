@@ -23,6 +23,8 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parents[1]
 FULL = ROOT / "campaigns" / "seed003_spaghetti.yaml"
 REFERENCE = ROOT / "campaigns" / "reference" / "seed003_spaghetti.yaml"
@@ -114,10 +116,75 @@ def physics_check(physics: str, first: int, fresh: int, run: int, seed: int = 0)
     return out
 
 
-def compare_weights(before: list[float], after: list[float]) -> dict[str, float]:
-    """Do two samples of grasped weights differ? Means (Welch), spreads (Brown-Forsythe), shape (KS)."""
+def run_check(physics: str, pile: int, grasps: int, seed: int = 0) -> list[dict[str, Any]]:
+    """``grasps`` in a row from the pile of seed ``2000 + pile`` under one ``physics``, as a trial grasps.
+
+    Between grasps the env is reset without a seed, as ``run_portioning_trial`` does
+    (the tray is kept, topped up when depleted). The actions are random, drawn from
+    ``(seed, pile)``: every physics gets the same actions on the same pile. The first
+    grasp of a pile weighs the same under every physics that changes only what
+    follows the weighing; the others meet the pile the previous drops left.
+    """
     import numpy as np
-    from scipy.stats import ks_2samp, levene, ttest_ind
+
+    from workers.errors import PhysicsError
+    from workers.sim.portioning.env import PortioningEnv
+
+    env = PortioningEnv("spaghetti", physics=physics)
+    actions = np.random.default_rng([seed, pile]).uniform(-1, 1, (grasps, 4))
+    c0 = time.process_time()
+    env.reset(seed=2000 + pile, options={"new_pile": True})
+    out = [{"kind": "pile", "pile": pile, "cpu": time.process_time() - c0}]
+    for k, a in enumerate(actions):
+        c0 = time.process_time()
+        _, info = env.reset() if k else (None, {"tray_g": env.scene.last_weight_g})
+        try:
+            w = env.step(a)[4]["grasped_g"]
+        except PhysicsError:  # a trial would error here: count it, end this pile's run
+            out.append({"kind": "physics_error", "pile": pile, "k": k})
+            break
+        out.append({"kind": "grasp", "pile": pile, "k": k, "w": w, "tray_g": info["tray_g"],
+                    "cpu": time.process_time() - c0})
+    return out
+
+
+def run_check_main(args: argparse.Namespace, out: Path) -> None:
+    """``--run-check N``: N grasps in a row per physics (piles of ``--run-length``), then compare to legacy.
+
+    Each physics' grasps are kept in ``run_check_<physics>.json``; an arm already there
+    is not run again, so a new physics is compared with the same legacy grasps.
+    """
+    piles = -(-args.run_check // args.run_length)
+    arms = args.physics.split(",")
+    todo = [ph for ph in arms if not (out / f"run_check_{ph}.json").exists()]
+    jobs = [(ph, p, args.run_length, args.seed) for p in range(piles) for ph in todo]
+    with ProcessPoolExecutor(max_workers=args.workers) as pool:
+        parts = list(pool.map(run_check, *zip(*jobs, strict=True))) if jobs else []
+    for ph in todo:
+        records = [r for (p, *_), part in zip(jobs, parts, strict=True) if p == ph for r in part]
+        (out / f"run_check_{ph}.json").write_text(json.dumps(records))
+    by = {ph: json.loads((out / f"run_check_{ph}.json").read_text()) for ph in {"legacy", *arms}}
+    summary: dict[str, Any] = {"piles": piles, "run_length": args.run_length}
+    for ph, records in by.items():
+        grasps = [r for r in records if r["kind"] == "grasp"]
+        summary[f"cpu_s_per_grasp_{ph}"] = sum(r["cpu"] for r in grasps) / len(grasps)
+        summary[f"cpu_s_per_pile_{ph}"] = float(np.mean([r["cpu"] for r in records if r["kind"] == "pile"]))
+        summary[f"physics_errors_{ph}"] = sum(r["kind"] == "physics_error" for r in records)
+    legacy = [r["w"] for r in by["legacy"] if r["kind"] == "grasp"]
+    for ph in arms:
+        if ph != "legacy":
+            other = [r["w"] for r in by[ph] if r["kind"] == "grasp"]
+            summary[f"legacy_vs_{ph}"] = {**compare_weights(legacy, other),
+                                          "quartiles_before": np.percentile(legacy, [25, 50, 75]).tolist(),
+                                          "quartiles_after": np.percentile(other, [25, 50, 75]).tolist()}
+    (out / "run_check.json").write_text(json.dumps(summary, indent=1))
+    print(json.dumps(summary, indent=1))
+
+
+def compare_weights(before: list[float], after: list[float]) -> dict[str, float]:
+    """Do two samples of grasped weights differ? Means (Welch), spreads (Brown-Forsythe), shape (KS, Mann-Whitney)."""
+    import numpy as np
+    from scipy.stats import ks_2samp, levene, mannwhitneyu, ttest_ind
 
     return {
         "n_before": len(before), "n_after": len(after),
@@ -126,6 +193,7 @@ def compare_weights(before: list[float], after: list[float]) -> dict[str, float]
         "welch_p": float(ttest_ind(before, after, equal_var=False).pvalue),
         "brown_forsythe_p": float(levene(before, after, center="median").pvalue),
         "ks_p": float(ks_2samp(before, after).pvalue),
+        "mann_whitney_p": float(mannwhitneyu(before, after).pvalue),
     }
 
 
@@ -196,11 +264,18 @@ def main() -> None:
     ap.add_argument("--lumping", type=int, default=0, help="also compare N random grasps at 2x the bundles")
     ap.add_argument("--physics-check", type=int, default=0, metavar="N",
                     help="only compare legacy vs cheap physics: N fresh-pile grasps and N/2 in a row, then exit")
+    ap.add_argument("--run-check", type=int, default=0, metavar="N",
+                    help="only compare physics on N grasps in a row each (piles of --run-length), then exit")
+    ap.add_argument("--run-length", type=int, default=30)
+    ap.add_argument("--physics", default="legacy,cheap", help="physics arms of --run-check (comma-separated)")
     ap.add_argument("--trained", help="a folder with sac_augmented.zip and sac_baseline.zip: skip training")
     args = ap.parse_args()
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
 
+    if args.run_check:
+        run_check_main(args, out)
+        return
     if args.physics_check:
         n = args.physics_check
         jobs = [(ph, 0, n // 2, 0) for ph in ("legacy", "cheap")] + [(ph, n // 2, n - n // 2, n // 2)
