@@ -19,7 +19,7 @@ from __future__ import annotations
 import argparse
 import json
 import time
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -151,32 +151,44 @@ def run_check(physics: str, pile: int, grasps: int, seed: int = 0) -> list[dict[
 def run_check_main(args: argparse.Namespace, out: Path) -> None:
     """``--run-check N``: N grasps in a row per physics (piles of ``--run-length``), then compare to legacy.
 
-    Each physics' grasps are kept in ``run_check_<physics>.json``; an arm already there
-    is not run again, so a new physics is compared with the same legacy grasps.
+    Each physics' grasps are kept in ``run_check_<physics>.json``, rewritten as each
+    pile finishes: a rerun runs only the piles an arm lacks (an interrupted check
+    keeps what it did; a new physics meets the same legacy grasps). The comparison
+    uses the piles every arm has.
     """
+    from scipy.stats import wilcoxon
+
     piles = -(-args.run_check // args.run_length)
-    arms = args.physics.split(",")
-    todo = [ph for ph in arms if not (out / f"run_check_{ph}.json").exists()]
-    jobs = [(ph, p, args.run_length, args.seed) for p in range(piles) for ph in todo]
+    arms = list(dict.fromkeys(["legacy", *args.physics.split(",")]))
+    by: dict[str, list[dict[str, Any]]] = {}
+    for ph in arms:
+        path = out / f"run_check_{ph}.json"
+        by[ph] = json.loads(path.read_text()) if path.exists() else []
+    jobs = [(ph, p) for p in range(piles) for ph in arms if p not in {r["pile"] for r in by[ph]}]
     with ProcessPoolExecutor(max_workers=args.workers) as pool:
-        parts = list(pool.map(run_check, *zip(*jobs, strict=True))) if jobs else []
-    for ph in todo:
-        records = [r for (p, *_), part in zip(jobs, parts, strict=True) if p == ph for r in part]
-        (out / f"run_check_{ph}.json").write_text(json.dumps(records))
-    by = {ph: json.loads((out / f"run_check_{ph}.json").read_text()) for ph in {"legacy", *arms}}
-    summary: dict[str, Any] = {"piles": piles, "run_length": args.run_length}
+        running = {pool.submit(run_check, ph, p, args.run_length, args.seed): ph for ph, p in jobs}
+        for future in as_completed(running):
+            ph = running[future]
+            by[ph] += future.result()
+            (out / f"run_check_{ph}.json").write_text(json.dumps(by[ph]))
+    common = sorted(set.intersection(*({r["pile"] for r in records} for records in by.values())))
+    summary: dict[str, Any] = {"piles": common, "run_length": args.run_length}
+    weights = {}
     for ph, records in by.items():
         grasps = [r for r in records if r["kind"] == "grasp"]
         summary[f"cpu_s_per_grasp_{ph}"] = sum(r["cpu"] for r in grasps) / len(grasps)
         summary[f"cpu_s_per_pile_{ph}"] = float(np.mean([r["cpu"] for r in records if r["kind"] == "pile"]))
         summary[f"physics_errors_{ph}"] = sum(r["kind"] == "physics_error" for r in records)
-    legacy = [r["w"] for r in by["legacy"] if r["kind"] == "grasp"]
-    for ph in arms:
-        if ph != "legacy":
-            other = [r["w"] for r in by[ph] if r["kind"] == "grasp"]
-            summary[f"legacy_vs_{ph}"] = {**compare_weights(legacy, other),
-                                          "quartiles_before": np.percentile(legacy, [25, 50, 75]).tolist(),
-                                          "quartiles_after": np.percentile(other, [25, 50, 75]).tolist()}
+        weights[ph] = [r["w"] for r in grasps if r["pile"] in common]
+    # Grasps from one tray are not independent: the pile means, paired by seed and actions, are.
+    pile_means = {ph: [float(np.mean([r["w"] for r in by[ph] if r["kind"] == "grasp" and r["pile"] == p]))
+                       for p in common] for ph in arms}
+    summary["pile_means"] = pile_means
+    for ph in arms[1:]:
+        summary[f"legacy_vs_{ph}"] = {**compare_weights(weights["legacy"], weights[ph]),
+                                      "quartiles_before": np.percentile(weights["legacy"], [25, 50, 75]).tolist(),
+                                      "quartiles_after": np.percentile(weights[ph], [25, 50, 75]).tolist(),
+                                      "pile_means_wilcoxon_p": float(wilcoxon(pile_means["legacy"], pile_means[ph]).pvalue)}
     (out / "run_check.json").write_text(json.dumps(summary, indent=1))
     print(json.dumps(summary, indent=1))
 
