@@ -43,6 +43,7 @@ from gymnasium import spaces
 from workers.errors import PhysicsError, WorkerError
 from workers.sim.portioning.noodles import bundle_for
 from workers.sim.portioning.scene import (
+    BRISK,
     CHEAP,
     IMAGE_HW,
     INSERT_MAX_M,
@@ -62,7 +63,7 @@ REFILL_BELOW = 0.7
 SCENE_DEFAULTS: Mapping[str, Any] = {
     "bundles": 44, "tray_load_g": 300.0, "max_grasps": 5, "replenish_every": 1000, "physics": "cheap",
 }
-PHYSICS = {"cheap": CHEAP, "legacy": LEGACY}
+PHYSICS = {"cheap": CHEAP, "legacy": LEGACY, "brisk": BRISK}
 PILE_CACHE_SIZE = 64
 """Settled piles kept per env, by seed: every policy of a campaign meets the same
 seeded piles, and settling one costs about as much as a grasp."""
@@ -80,8 +81,9 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         bundles / tray_load_g: the tray's fill (see workers.sim.portioning.noodles).
         max_grasps: attempts per episode before truncation.
         replenish_every: grasps between fresh piles.
-        physics: ``cheap`` (default) or ``legacy`` (the first build's solver budget and
-            phase durations; see :class:`workers.sim.portioning.scene.Physics`).
+        physics: ``cheap`` (default), ``legacy`` (the first build's solver budget and
+            phase durations) or ``brisk`` (a cheaper drop, not adopted); see
+            :class:`workers.sim.portioning.scene.Physics`.
         augmentation: augment the observations (training).
         recover_physics: on a physics failure (MuJoCo's bad-qacc reset) start a fresh
             pile and truncate the episode instead of raising (training: one bad step

@@ -92,6 +92,8 @@ class Physics:
     open_s: float = 0.1
     slow_rise_m: float = 0.03
     slow_rise_speed: float = 0.3
+    rise_speed: float = 2.0
+    """Speed of the rise to the parking height once the hooks are clear of the strands."""
     settle_s: float = 0.12
     settle_read_s: float = 0.02
 
@@ -99,6 +101,11 @@ class Physics:
 CHEAP = Physics()
 LEGACY = Physics(transit_iterations=30, carry_speed=0.6, open_s=0.15, slow_rise_m=0.04, slow_rise_speed=0.2,
                  settle_s=0.2, settle_read_s=0.04)
+BRISK = Physics(transit_iterations=15, carry_speed=1.5, open_s=0.08, rise_speed=5.0, settle_s=0.1)
+"""A candidate after ``CHEAP``, not adopted: the same up to the weighing, a brisker drop
+(fewer CG iterations, faster carry and parking rise, shorter open and settle), 1.26x
+cheaper; over 300 grasps in a row its weights' shape moved (KS p = 0.066, fewer
+near-empty grasps; BENCHMARKS.md, seed 003). Kept selectable for further checks."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -416,7 +423,7 @@ class PortioningScene:
             self._open(ph.open_s)
             # Rise slowly first: strands draped over the hooks slide off instead of flying.
             self._move_to((p[0], p[1], z + ph.slow_rise_m), speed=ph.slow_rise_speed)
-            self._move_to((p[0], p[1], 0.3), speed=2.0)
+            self._move_to((p[0], p[1], 0.3), speed=ph.rise_speed)
             self._run(ph.settle_s)
         finally:
             # The tray's reading after the drop (w_tray) wants converged contact forces:
@@ -470,4 +477,4 @@ class PortioningScene:
             raise PhysicsError("portioning scene: MuJoCo reset the simulation (bad qacc)")
 
 
-__all__ = ["CHEAP", "IMAGE_HW", "LEGACY", "MAX_WEIGHT_G", "TRAY_HALF_XY", "GraspResult", "Physics", "PortioningScene"]
+__all__ = ["BRISK", "CHEAP", "IMAGE_HW", "LEGACY", "MAX_WEIGHT_G", "TRAY_HALF_XY", "GraspResult", "Physics", "PortioningScene"]
