@@ -20,7 +20,10 @@ Reward: ``c exp(-(w - mu)^2 / (2 sigma^2))`` of the grasped weight w (Eq. 7), in
 is truncated after ``max_grasps`` attempts. The tray is refilled with a fresh
 pile every ``replenish_every`` grasps (the paper replaced its spaghetti every
 1000), when it holds under ``REFILL_BELOW`` of its load (strands lost over the
-walls), and whenever ``reset(options={"new_pile": True})`` asks.
+walls), and whenever ``reset(options={"new_pile": True})`` asks. A seeded
+``reset(seed=s)`` always starts the pile of seed s (cached after its first
+settle), so that the same seed and actions give the same grasps (gymnasium's
+seeding contract, checked by ``check_env``); an unseeded reset keeps the tray.
 
 ``augmentation=True`` applies the paper's data augmentation to what the agent
 sees (training only): image noise, a depth gain and offset (the depth analogue
@@ -40,6 +43,7 @@ from gymnasium import spaces
 from workers.errors import PhysicsError, WorkerError
 from workers.sim.portioning.noodles import bundle_for
 from workers.sim.portioning.scene import (
+    BRISK,
     CHEAP,
     IMAGE_HW,
     INSERT_MAX_M,
@@ -59,7 +63,7 @@ REFILL_BELOW = 0.7
 SCENE_DEFAULTS: Mapping[str, Any] = {
     "bundles": 44, "tray_load_g": 300.0, "max_grasps": 5, "replenish_every": 1000, "physics": "cheap",
 }
-PHYSICS = {"cheap": CHEAP, "legacy": LEGACY}
+PHYSICS = {"cheap": CHEAP, "legacy": LEGACY, "brisk": BRISK}
 PILE_CACHE_SIZE = 64
 """Settled piles kept per env, by seed: every policy of a campaign meets the same
 seeded piles, and settling one costs about as much as a grasp."""
@@ -77,8 +81,9 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         bundles / tray_load_g: the tray's fill (see workers.sim.portioning.noodles).
         max_grasps: attempts per episode before truncation.
         replenish_every: grasps between fresh piles.
-        physics: ``cheap`` (default) or ``legacy`` (the first build's solver budget and
-            phase durations; see :class:`workers.sim.portioning.scene.Physics`).
+        physics: ``cheap`` (default), ``legacy`` (the first build's solver budget and
+            phase durations) or ``brisk`` (a cheaper drop, not adopted); see
+            :class:`workers.sim.portioning.scene.Physics`.
         augmentation: augment the observations (training).
         recover_physics: on a physics failure (MuJoCo's bad-qacc reset) start a fresh
             pile and truncate the episode instead of raising (training: one bad step
@@ -166,7 +171,8 @@ class PortioningEnv(gym.Env[dict[str, np.ndarray], np.ndarray]):
         super().reset(seed=seed)
         options = options or {}
         depleted = self.scene.last_weight_g < REFILL_BELOW * self.tray_load_g
-        if not self._has_pile or options.get("new_pile") or depleted or self._grasps_on_pile >= self.replenish_every:
+        renew = seed is not None or options.get("new_pile") or self._grasps_on_pile >= self.replenish_every
+        if renew or not self._has_pile or depleted:
             self._fresh_pile(seed)
             self._grasps_on_pile = 0
             self._has_pile = True
