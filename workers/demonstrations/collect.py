@@ -94,6 +94,7 @@ class _RecordingTeleop(TeleopPolicy):
     """The operator, also keeping the object's start pose of its demonstration."""
 
     obj0: np.ndarray
+    keep_record = True
 
     def reset(self, context: PolicyContext) -> None:
         super().reset(context)

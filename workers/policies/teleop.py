@@ -36,8 +36,8 @@ some demonstrations complete and others slip, which the ratings then sort.
 
 The commanded wrist pose and motor targets are ``a``; the observation and the
 exoskeleton's joint angles (eq. 2 inverted: MCP from the motor command, PIP
-following the MCP and pushed back by the distal feedback) are ``s``. Every act
-appends one step to ``record`` (used by ``workers.demonstrations.collect``).
+following the MCP and pushed back by the distal feedback) are ``s``. With ``keep_record``, every act
+appends one step to ``record`` (``workers.demonstrations.collect`` turns it on).
 
 The operator's behaviour constants below describe a person, not a result: no
 policy threshold or weight is taken from them; those come from the recorded
@@ -119,6 +119,9 @@ def _quat_yaw(q: np.ndarray, yaw: float) -> np.ndarray:
 class TeleopPolicy:
     """The scripted operator (``params``: ``{"haptic": true}``)."""
     follows_plan = True  # its wrist stays near the plan (workers.sim.early_stop relies on it)
+    # Append every step to ``record`` (demonstration collection turns it on; a campaign
+    # trial discards the record, so it is not built there).
+    keep_record = False
 
     metadata: Mapping[str, Any] = {"training": None}
 
@@ -169,7 +172,11 @@ class TeleopPolicy:
         self.thumb, self.opposition = _opposition(context.hand, self.n_fingers)
         # Per-trial constants of act (it computed the same values every step).
         self._rate = (hi[: self.n_fingers] - lo[: self.n_fingers]) / CLOSE_TIME_S * self.dt
-        self._others = np.arange(self.n_fingers) != self.thumb
+        self._lo_f = lo[: self.n_fingers].copy()
+        self._lo_list, self._hi_list = self._lo_f.tolist(), hi[: self.n_fingers].tolist()
+        self._rate_list: list[float] = self._rate.tolist()
+        a = self.dt / TREMOR_TAU_S  # the tremor's smoothing, as act computed it every step
+        self._tremor_keep, self._tremor_kick = 1 - a, math.sqrt(2 * a)
         self.replanned = False
         self.centre: np.ndarray | None = None  # where the produce sat in the hand when gripped
         self.clock = 0.0  # the operator's position along the plan (s)
@@ -240,70 +247,81 @@ class TeleopPolicy:
             self.slip_timer = self.reaction_s
 
     def act(self, observation: Mapping[str, Any]) -> Any:
+        # The sums, phase look-ups and slices below are each done once per step and reused
+        # (the same values: every one is a pure function of this step's inputs).
         g_pos = np.asarray(observation["g_pos"], dtype=float)
         f_prs = np.asarray(observation["f_prs"], dtype=float)
         f_mot = np.asarray(observation["f_mot"], dtype=float)
+        obj_rel = np.asarray(observation["obj_rel"], dtype=float)
         nf = self.n_fingers
-        per_finger = f_prs.reshape(nf, -1).sum(axis=1)
-        phase = self.plan.phase_at(self.clock).name
-        gripped = bool(per_finger.sum() >= 0.9 * self.grip_target_n) if self.haptic else bool(
+        fingers = f_prs.reshape(nf, -1)
+        per_finger = _ADD_REDUCE(fingers, 1)
+        felt = _ADD_REDUCE(per_finger)
+        total = float(felt)
+        gripped = bool(felt >= 0.9 * self.grip_target_n) if self.haptic else bool(
             np.all(~np.isnan(self.frozen))
         )
         self._advance_clock(gripped)
-        phase = self.plan.phase_at(self.clock).name
+        plan, clock = self.plan, self.clock
+        phase = plan.phase_at(clock).name
         if phase == "transport" and not self.replanned:
             # The operator sees where the produce sits in the hand and sets it, not the
             # hand, down on the place mark: no pushing a produce that settled lower into the table.
-            self.plan = self.plan.replanned(np.asarray(observation["obj_rel"], dtype=float)[:3])
+            self.plan = plan = plan.replanned(obj_rel[:3])
             self.replanned = True
-        self._slip_reflex(
-            phase, gripped, np.asarray(observation["obj_rel"], dtype=float)[:3], float(per_finger.sum())
-        )
+        self._slip_reflex(phase, gripped, obj_rel[:3], total)
 
         # wrist: the plan's pose, seen through the operator's aim, approach and tremor
-        a = self.dt / TREMOR_TAU_S
-        self.tremor = (1 - a) * self.tremor + math.sqrt(2 * a) * self.rng.normal(0, TREMOR_M, size=3)
-        target = self.plan.wrist_target(self.clock + self.dt)
+        self.tremor = self._tremor_keep * self.tremor + self._tremor_kick * self.rng.normal(0, TREMOR_M, size=3)
+        target = plan.wrist_target(clock + self.dt)
         target[:3] += self.aim + self.tremor
         if phase == "approach":
-            lowered = self.depth * self.plan.phase("approach").fraction(self.clock)
-            if float(per_finger.sum()) > 3 * CONTACT_N:
+            lowered = self.depth * plan.phase("approach").fraction(clock)
+            if total > 3 * CONTACT_N:
                 self.depth = lowered  # the open fingers touch already: go no deeper
             target[2] -= lowered
         elif phase in ("grasp", "lift"):
             target[2] -= self.depth
         elif phase == "transport":  # the replanned carry takes over where the produce sits
-            target[2] -= self.depth * (1.0 - self.plan.phase("transport").fraction(self.clock))
+            target[2] -= self.depth * (1.0 - plan.phase("transport").fraction(clock))
         target[3:] = _quat_yaw(target[3:], self.yaw)
 
         # fingers
-        nominal = self.plan.motor_target(self.clock)
+        nominal = plan.motor_target(clock)
         cmd = self.motor_cmd
         cmd[nf] = nominal[nf]  # preshape as planned
         rate = self._rate
+        lo = self._lo_f
         if phase == "approach" or self.hesitating > 0:
             cmd[:nf] = nominal[:nf] if phase == "approach" else cmd[:nf]
         elif phase == "release":
-            cmd[:nf] = np.maximum(np.minimum(cmd[:nf], nominal[:nf]) - rate, self.m_lo[:nf])
+            cmd[:nf] = np.maximum(np.minimum(cmd[:nf], nominal[:nf]) - rate, lo)
         elif self.haptic:
             # eq. 3: the operator feels every finger. Fingers not yet touching keep closing;
             # once they touch, the hand squeezes as a whole until the felt grip is the target.
-            total = float(per_finger.sum())
-            touching = per_finger > CONTACT_N
+            # On three fingers, Python floats: + - * min max give numpy's values without
+            # its per-call cost (NaN stays NaN: it is always the first argument of min / max).
+            touching = [f > CONTACT_N for f in per_finger.tolist()]
+            all_touch = all(touching)
             err = (self.grip_target_n - total) / max(self.grip_target_n, 1e-6)
-            squeeze = min(max(2.0 * err, -0.3), 1.0) if touching.all() else 0.0  # np.clip of a scalar costs 10 us
-            step = np.where(touching, squeeze, 1.0) * rate
-            rel = np.asarray(observation["obj_rel"], dtype=float)[:2]
-            if touching.all():
+            squeeze = min(max(2.0 * err, -0.3), 1.0) if all_touch else 0.0  # np.clip of a scalar costs 10 us
+            rates = self._rate_list
+            step = [(squeeze if touch else 1.0) * r for touch, r in zip(touching, rates, strict=True)]
+            if all_touch:
+                rel = obj_rel[:2]
                 if self.centre is None:
                     self.centre = rel.copy()
                 # Rolled towards the thumb: the thumb closes more, the fingers less (and back).
                 drift = float((rel - self.centre) @ self.opposition) / CENTRING_M
-                shift = min(max(drift, -1.0), 1.0) * rate
-                others = self._others
-                step[self.thumb] += shift[self.thumb]
-                step[others] -= 0.5 * shift[others]
-            cmd[:nf] = np.clip(cmd[:nf] + step, self.m_lo[:nf], self.m_hi[:nf])
+                k = min(max(drift, -1.0), 1.0)
+                thumb = self.thumb
+                for i, r in enumerate(rates):
+                    if i == thumb:
+                        step[i] += k * r
+                    else:
+                        step[i] -= 0.5 * (k * r)
+            cmd[:nf] = [min(max(c + d, low), high) for c, d, low, high in zip(
+                cmd[:nf].tolist(), step, self._lo_list, self._hi_list, strict=True)]
         else:
             # no feedback: each finger closes until it is seen to stop, then squeezes on
             # what the eye sees: the finger's motion, smoothed over ~0.1 s
@@ -321,9 +339,19 @@ class TeleopPolicy:
                 else:
                     cmd[i] = self.frozen[i]
             self.prev_mot = seen
+        if self.keep_record:
+            self._record_step(phase, g_pos, f_prs, f_mot, fingers, target, cmd)
+        self._t += self.dt
+        return self._to_action(target, cmd.copy())
+
+
+    def _record_step(self, phase: str, g_pos: np.ndarray, f_prs: np.ndarray, f_mot: np.ndarray,
+                     fingers: np.ndarray, target: np.ndarray, cmd: np.ndarray) -> None:
+        """Append this step (observation, exoskeleton angles, command) to ``record``."""
+        nf = self.n_fingers
         # exoskeleton joint angles (eq. 2 inverted, gains 1) and the PIP pushed by feedback
         mcp = cmd[:nf].copy()
-        distal = f_prs.reshape(nf, -1)[:, -4:].sum(axis=1) if self.haptic else np.zeros(nf)
+        distal = _ADD_REDUCE(fingers[:, -4:], 1) if self.haptic else np.zeros(nf)
         pip = PIP_COUPLING * mcp - PIP_FEEDBACK_RAD_PER_N * distal
         f_ang = np.empty(2 * nf + 1)  # mcp0 pip0 mcp1 pip1 ... preshape (column_stack costs 15 us)
         f_ang[: 2 * nf : 2], f_ang[1 : 2 * nf : 2], f_ang[2 * nf] = mcp, pip, cmd[nf]
@@ -331,8 +359,10 @@ class TeleopPolicy:
             "t": self._t, "phase": PHASE_INDEX[phase], "g_pos": g_pos, "f_prs": f_prs,
             "f_mot": f_mot, "f_ang": f_ang, "a_g_pos": target.copy(), "a_f_mot": cmd.copy(),
         })
-        self._t += self.dt
-        return self._to_action(target, cmd.copy())
+
+
+# ndarray.sum without its Python wrapper (numpy's own sum calls exactly this reduction).
+_ADD_REDUCE = np.add.reduce
 
 
 def _opposition(hand: HandDescription | None, n_fingers: int) -> tuple[int, np.ndarray]:

@@ -62,6 +62,9 @@ MAX_LAG_M = 0.015  # mount ahead of the hand: with the weld's ~5 kN/m, at most ~
 MAX_OBJECT_SPEED = 20.0  # m/s: nothing in a grasp trial moves this fast
 MAX_PENETRATION_M = 0.01  # or half the object's thinnest half-extent, or its squeeze depth
 SOFT_SQUEEZE_N = 80.0  # about the hardest pinch of the hand near its knuckles
+# ndarray.sum / .min without their Python wrappers (the very reductions they call).
+_ADD_REDUCE = np.add.reduce
+_MIN_REDUCE = np.minimum.reduce
 _SENSOR_BIT = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 _BADQACC = int(mujoco.mjtWarning.mjWARN_BADQACC)
 _BADQVEL = int(mujoco.mjtWarning.mjWARN_BADQVEL)
@@ -408,7 +411,7 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
             f_mot_target: (4,) motor targets in motor units (rad).
         """
         g = np.asarray(g_pos_target, dtype=float)
-        gx, gy, gz = g[:3].tolist()
+        gx, gy, gz = g.tolist()[:3]
         mx, my, mz = self._mocap_pos.tolist()
         k = self._inv_lin
         lx, ly, lz = (gx - mx) * k, (gy - my) * k, (gz - mz) * k
@@ -444,7 +447,7 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
     @property
     def grip_force_n(self) -> float:
         """Total normal force between the hand and the object now (N)."""
-        return float(self._hand_normals.sum())
+        return float(_ADD_REDUCE(self._hand_normals))  # ndarray.sum's reduction, without its wrapper
 
     def _off_table(self) -> bool:
         """The object left the table top (it would fall to the floor): the episode ends."""
@@ -516,7 +519,7 @@ class ProduceGraspEnv(gym.Env[dict[str, Any], np.ndarray]):
                 f"height {self.object_pos[2] - self.scene.config.table_z:+.3f} m over the table",
                 hint="lower the timestep or soften the object (stiffness_n_per_m)",
             )
-        depth = -float(self._dists.min())
+        depth = -float(_MIN_REDUCE(self._dists))
         if depth > self._max_depth:
             raise PhysicsError(
                 f"simulation unstable at t={d.time:.3f}s: the object sinks {depth * 1000:.0f} mm "
