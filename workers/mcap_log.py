@@ -22,8 +22,9 @@ decompresses a chunk.
 Why these encodings: the Python writer costs about 4 us per message and JSON of
 50 numbers about 45 us, so each kept step is two hand-encoded protobuf messages
 (``/tf`` and ``/hand/state``), encoded for all steps at once when the log closes
-(about 1.5 us a step; see workers.mcap_schemas); ``step`` itself only copies the
-state into a float32 row. JSON is kept for the records written once or per phase.
+(about 1.5 us a step; see workers.mcap_schemas) and added in one loop
+(``workers.mcap_bulk``: the writer's bytes, without its per-message cost); ``step``
+itself only copies the state into a float32 row. JSON is kept for the records written once or per phase.
 Log time is simulation time since the trial started, so logs are reproducible.
 The cost, measured by ``bench/mcap_log.py``: about 74 kB and 5 ms of CPU per
 standard 6-s trial at the default 50 Hz (every control step).
@@ -45,6 +46,7 @@ from typing import TYPE_CHECKING, Any, Literal, NamedTuple
 import numpy as np
 
 from workers.errors import WorkerError, did_you_mean
+from workers.mcap_bulk import add_messages
 from workers.mcap_schemas import (
     HAND_STATE_FIELDS,
     JSON_SCHEMAS,
@@ -393,12 +395,10 @@ class TrialLog:
             return
         rows = self._block[: len(self._ns)]
         tf_ch, state_ch = self._channels["/tf"], self._channels["/hand/state"]
-        add = writer.add_message
         tfs = frame_transforms_messages(self._ns, rows)
         states = hand_state_messages(self._ns, rows, self._lens)
-        for ns, tf, state in zip(self._ns, tfs, states, strict=True):
-            add(tf_ch, ns, tf, ns)
-            add(state_ch, ns, state, ns)
+        add_messages(writer, (m for ns, tf, state in zip(self._ns, tfs, states, strict=True)
+                              for m in ((tf_ch, ns, tf), (state_ch, ns, state))))
 
     def event(self, t: float, name: str, **data: Any) -> None:
         """Log a phase event (``approach``, ``grasp``, ``lift``, ``slip``, ...) at sim time t."""
