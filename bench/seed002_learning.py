@@ -9,8 +9,10 @@ It trains through the real trainer (``HandRLFactory.train_rl`` -> ``sb3.learn``)
 with a session that appends every curve point to ``<out>.curve.jsonl`` and keeps
 the last checkpoint in ``<out>.ckpt`` (``--resume`` continues from it, exactly),
 stops cleanly at ``--time-limit``, then runs ``--eval`` episodes of the trained
-policy (deterministic) and of a uniformly random policy on the same seeds, and
-writes success rates, mean returns and the measured training steps per second.
+policy (in each ``--act`` mode, see :mod:`workers.policies.hand_rl`) and of a
+uniformly random policy on the same seeds, and writes success rates, mean returns
+and the measured training steps per second. ``--eval-only`` evaluates the artifact
+an earlier run left at ``<out>.zip`` (into ``<out>.eval.json``) without training.
 """
 
 from __future__ import annotations
@@ -68,6 +70,8 @@ def evaluate(policy: Any, job: RLJob, episodes: int, seed0: int) -> dict[str, fl
     wins, returns, heights = 0, [], []
     for i in range(episodes):
         obs, _ = env.reset(seed=seed0 + i)
+        if policy is not None:
+            policy.seed(seed0 + i)  # as a trial's reset does: sampled actions are reproducible
         total, done = 0.0, False
         info: dict[str, Any] = {}
         while not done:
@@ -96,8 +100,11 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=3000.0)
     ap.add_argument("--resume", action="store_true")
     ap.add_argument("--hyper", default="{}", help="extra train.params as JSON (gamma, target_kl...)")
+    ap.add_argument("--act", default="sample,expected,mean", help="comma-separated evaluation modes")
+    ap.add_argument("--eval-only", action="store_true", help="evaluate <out>.zip, do not train")
     ap.add_argument("--out", type=Path, default=Path("bench/out/seed002_learning.json"))
     args = ap.parse_args()
+    modes = args.act.split(",")
 
     from workers.policies import POLICIES
 
@@ -109,6 +116,17 @@ def main() -> None:
                **json.loads(args.hyper)},
         sim={"duration_s": 10.0, "timestep_s": 0.004, "control_hz": 50.0}, seed=args.seed, cpus=1,
     )
+    if args.eval_only:
+        artifact = args.out.with_suffix(".zip").read_bytes()
+        t1 = time.perf_counter()
+        evals = {m: evaluate(factory({"touch": args.touch, "act": m}, artifact), job, args.eval, 10_000)
+                 for m in modes}
+        evals["random"] = evaluate(None, job, args.eval, 10_000)
+        report = {"artifact": str(args.out.with_suffix(".zip")), "episodes": args.eval,
+                  "eval_wall_s": round(time.perf_counter() - t1, 1), **evals}
+        args.out.with_suffix(".eval.json").write_text(json.dumps(report, indent=1))
+        print(json.dumps(report, indent=1))
+        return
     args.out.parent.mkdir(parents=True, exist_ok=True)
     session = FileSession(job, args.out, args.time_limit, args.resume)
     start_step = session.resume.step if session.resume else 0
@@ -118,10 +136,10 @@ def main() -> None:
     curve = [json.loads(line) for line in session.curve_path.read_text().splitlines()]
     steps = int(curve[-1]["step"]) if curve else 0
     args.out.with_suffix(".zip").write_bytes(artifact)
-    policy = factory({"touch": args.touch}, artifact)
     t1 = time.perf_counter()
-    trained = evaluate(policy, job, args.eval, 10_000)
-    eval_wall = time.perf_counter() - t1
+    trained = {m: evaluate(factory({"touch": args.touch, "act": m}, artifact), job, args.eval, 10_000)
+               for m in modes}
+    eval_wall = (time.perf_counter() - t1) / len(modes)
     random = evaluate(None, job, args.eval, 10_000)
     result = {
         "job": {"policy_type": job.policy_type, "objects": job.objects, "policy_params": dict(job.policy_params),

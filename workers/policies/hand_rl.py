@@ -9,8 +9,19 @@ paper's 1000), and ``train.params.batch_size`` environment steps per TRPO update
 
 The normalisation wraps the training envs (:class:`NormalizeObservation`); the
 artifact is a zip of the model :func:`workers.training.sb3.learn` returns and the
-statistics (``obs_norm.npz``), so trials normalise what they see the same way and
-act with the Gaussian's mean (deterministic).
+statistics (``obs_norm.npz``), so trials normalise what they see the same way.
+
+How a trained policy acts in trials (``params.act``): the environment clips every
+action to [-1, 1], and with the paper's initial deviation of 3.0 (about 2.5 after a
+million steps) almost every sampled action is clipped. What the hand learned from is
+therefore the clipped Gaussian, whose average is far from the Gaussian's mean: with
+a mean of 0.5 on the x slide, sampled actions hold the palm near x = 3 cm on average,
+the mean itself sends it to 10.5 cm, further than the 7 cm reward epsilon
+(``bench/seed002_eval_modes.py`` measures it). ``act`` is ``sample`` (default, the paper's
+"a Gaussian distribution from which we sample actions"; drawn from a generator seeded
+by the trial's seed, so a trial is reproducible), ``expected`` (the clipped Gaussian's
+mean, ``E[clip(a, -1, 1)]``: deterministic and where the sampled actions hold the
+hand on average) or ``mean`` (the Gaussian's mean, SB3's ``deterministic=True``).
 
 Training keys (``train.params``, beside the trainer's ``total_timesteps``,
 ``n_envs``, ``checkpoint_every``, ``stop``): ``batch_size``, ``norm_episodes``,
@@ -113,13 +124,43 @@ def unpack_artifact(artifact: bytes) -> tuple[bytes, np.ndarray, np.ndarray]:
     return model, stats["mean"], stats["std"]
 
 
-class HandRLPolicy:
-    """A trained hand policy acting in trials: the Gaussian's mean, deterministic."""
+ACT_MODES = ("sample", "expected", "mean")
+"""``params.act``: how a trained hand policy turns its Gaussian into an action (module docstring)."""
+DEFAULT_ACT = "sample"
 
-    def __init__(self, model: Any, mean: np.ndarray, std: np.ndarray) -> None:
+
+def clipped_gaussian_mean(mu: np.ndarray, sd: np.ndarray, lo: float = -1.0, hi: float = 1.0) -> np.ndarray:
+    """``E[clip(x, lo, hi)]`` for ``x ~ N(mu, sd**2)``, elementwise."""
+    from math import erf, exp, pi, sqrt
+
+    def cdf(z: float) -> float:
+        return 0.5 * (1.0 + erf(z / sqrt(2.0)))
+
+    def pdf(z: float) -> float:
+        return exp(-0.5 * z * z) / sqrt(2.0 * pi)
+
+    out = np.empty_like(np.asarray(mu, dtype=np.float64))
+    for i, (m, s) in enumerate(zip(np.ravel(mu), np.ravel(sd), strict=True)):
+        a, b = (lo - m) / s, (hi - m) / s
+        out.flat[i] = lo * cdf(a) + hi * (1.0 - cdf(b)) + m * (cdf(b) - cdf(a)) + s * (pdf(a) - pdf(b))
+    return out
+
+
+class HandRLPolicy:
+    """A trained hand policy acting in trials, as ``act`` says (``sample``, ``expected`` or ``mean``)."""
+
+    def __init__(self, model: Any, mean: np.ndarray, std: np.ndarray, act: str = DEFAULT_ACT) -> None:
+        if act not in ACT_MODES:
+            raise WorkerError(f"params.act is {act!r}", hint="one of: " + ", ".join(ACT_MODES))
         self.model = model
         self.obs_mean = mean
         self.obs_std = std
+        self.act_mode = act
+        self.seed(0)
+
+    def seed(self, seed: int) -> None:
+        """Restart the generator of sampled actions (``reset`` does, with the trial's seed)."""
+        self._rng = np.random.default_rng(int(seed))
 
     def reset(self, context: PolicyContext) -> None:
         space = context.observation_space
@@ -130,11 +171,27 @@ class HandRLPolicy:
                 f"the trained model sees {expected} observations, the trial's env gives {size}",
                 hint="the policy's params.touch must match the one it was trained with",
             )
+        self.seed(context.seed)
+
+    def gaussian(self, observation: Any) -> tuple[np.ndarray, np.ndarray]:
+        """The policy's Gaussian (mean, deviation) for a raw observation."""
+        import torch
+
+        policy = self.model.policy
+        with torch.no_grad():
+            tensor, _ = policy.obs_to_tensor(normalize(observation, self.obs_mean, self.obs_std))
+            dist = policy.get_distribution(tensor).distribution
+            return dist.mean.numpy()[0].astype(np.float64), dist.stddev.numpy()[0].astype(np.float64)
 
     def act(self, observation: Any) -> np.ndarray:
-        obs = normalize(observation, self.obs_mean, self.obs_std)
-        action, _ = self.model.predict(obs, deterministic=True)
-        return np.asarray(action, dtype=np.float64)
+        if self.act_mode == "mean":
+            action, _ = self.model.predict(normalize(observation, self.obs_mean, self.obs_std), deterministic=True)
+            return np.asarray(action, dtype=np.float64)
+        mu, sd = self.gaussian(observation)
+        if self.act_mode == "expected":
+            return clipped_gaussian_mean(mu, sd)
+        # The env clips, as it did in training.
+        return mu + sd * self._rng.standard_normal(mu.shape)
 
 
 @dataclass(frozen=True, slots=True)
@@ -151,7 +208,8 @@ class HandRLFactory:
             raise WorkerError(f"policy type {self.id!r} needs its trained model",
                               hint="give the policy entry a 'train:' section; the campaign trains it first")
         model, mean, std = unpack_artifact(artifact)
-        return HandRLPolicy(load_policy(_algo_class(self.algo), model), mean, std)
+        return HandRLPolicy(load_policy(_algo_class(self.algo), model), mean, std,
+                            act=str(params.get("act", DEFAULT_ACT)))
 
     def train_rl(self, session: TrainingSession) -> bytes:
         """Train from scratch (or from ``session.resume``) and return the artifact."""

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from workers.contract import TrialSpec
+from workers.errors import WorkerError
 from workers.policies import POLICIES
 from workers.sim.five_finger.env import HandGraspEnv
 from workers.training.rl import LocalSession, RLJob
@@ -64,11 +65,36 @@ def test_training_logs_one_point_per_update_and_normalises_observations(trained:
     assert sorted(zipfile.ZipFile(io.BytesIO(artifact)).namelist()) == ["model.zip", "obs_norm.npz"]
 
 
-def test_trained_policy_acts_deterministically(trained: tuple[LocalSession, bytes]) -> None:
-    policy = POLICIES.load("trpo-hand-v1")({"touch": True}, trained[1])
+def test_trained_policy_samples_reproducibly_and_expected_is_the_clipped_mean(
+    trained: tuple[LocalSession, bytes],
+) -> None:
+    factory = POLICIES.load("trpo-hand-v1")
     obs, _ = HandGraspEnv(touch=True).reset(seed=0)
-    a, b = policy.act(obs), policy.act(obs)
-    assert a.shape == (16,) and np.array_equal(a, b)
+    sampler = factory({"touch": True}, trained[1])  # act: sample, the default
+    assert sampler.act_mode == "sample"
+    sampler.seed(3)
+    a, b = sampler.act(obs), sampler.act(obs)
+    assert a.shape == (16,) and not np.array_equal(a, b)  # drawn, as in training
+    sampler.seed(3)
+    np.testing.assert_array_equal(sampler.act(obs), a)  # a trial's seed gives the same draws
+    mu, sd = sampler.gaussian(obs)
+    assert np.all(sd > 1.5)  # the paper's wide initial Gaussian: most samples are clipped
+    expected = factory({"touch": True, "act": "expected"}, trained[1])
+    e = expected.act(obs)
+    np.testing.assert_array_equal(e, expected.act(obs))
+    draws = np.clip(mu + sd * np.random.default_rng(0).standard_normal((20000, 16)), -1.0, 1.0)
+    np.testing.assert_allclose(e, draws.mean(0), atol=0.02)  # E[clip(a)], not clip(E[a])
+    mean = factory({"touch": True, "act": "mean"}, trained[1]).act(obs)
+    np.testing.assert_allclose(mean, np.clip(mu, -1.0, 1.0), atol=1e-6)
+    with pytest.raises(WorkerError, match=r"params\.act"):
+        factory({"act": "greedy"}, trained[1])
+
+
+def test_clipped_gaussian_mean_limits() -> None:
+    from workers.policies.hand_rl import clipped_gaussian_mean
+
+    out = clipped_gaussian_mean(np.array([0.0, 0.5, 5.0, -5.0]), np.array([3.0, 1e-6, 0.1, 0.1]))
+    np.testing.assert_allclose(out, [0.0, 0.5, 1.0, -1.0], atol=1e-9)
 
 
 def test_a_trial_runs_in_the_hand_scene_and_is_scored(trained: tuple[LocalSession, bytes]) -> None:
