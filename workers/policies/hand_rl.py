@@ -26,7 +26,8 @@ hand on average) or ``mean`` (the Gaussian's mean, SB3's ``deterministic=True``)
 Training keys (``train.params``, beside the trainer's ``total_timesteps``,
 ``n_envs``, ``checkpoint_every``, ``stop``): ``batch_size``, ``norm_episodes``,
 ``minibatch_size`` (the critic's SGD minibatch; SB3's ``batch_size``), and any
-keyword of the algorithm (``gamma``, ``gae_lambda``, ``target_kl``, ``learning_rate``...).
+keyword of the algorithm (``gamma``, ``gae_lambda``, ``target_kl``, ``learning_rate``,
+``cg_damping``: TRPO's default here is 1e-3, not sb3-contrib's 0.1...).
 """
 
 from __future__ import annotations
@@ -47,6 +48,8 @@ if TYPE_CHECKING:
     from workers.policies.context import PolicyContext
 
 _OWN_KEYS = {"batch_size", "norm_episodes", "minibatch_size"}
+TRPO_CG_DAMPING = 1e-3
+"""The TRPO Fisher damping unless ``train.params.cg_damping`` says otherwise (see ``train_rl``)."""
 _ALGOS = {"trpo": ("sb3_contrib", "TRPO"), "ppo": ("stable_baselines3", "PPO")}
 
 
@@ -236,6 +239,11 @@ class HandRLFactory:
         algo_kwargs = algorithm_kwargs(job_hyper)
         algo_kwargs["n_steps"] = batch // n_envs
         algo_kwargs["batch_size"] = int(hyper.get("minibatch_size", min(batch, 4096)))
+        if self.algo == "trpo":
+            # sb3-contrib damps the Fisher by 0.1, which here dominates it: updates moved the
+            # policy by a KL of ~0.002 against the target's 0.01. Schulman's TRPO code damps by
+            # 1e-3, which gives ~0.005-0.007 (BENCHMARKS.md, "Seed 002", session 3).
+            algo_kwargs.setdefault("cg_damping", TRPO_CG_DAMPING)
         hidden = [int(h) for h in params.get("hidden", (32, 32))]
         policy_kwargs: dict[str, Any] = {
             "net_arch": {"pi": hidden, "vf": hidden},

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import json
 import zipfile
 
 import numpy as np
@@ -129,3 +130,18 @@ def test_resume_from_a_checkpoint_continues_the_same_run() -> None:
     a = POLICIES.load("ppo-hand-v1")({}, straight).act(obs)
     b = POLICIES.load("ppo-hand-v1")({}, final).act(obs)
     np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-6)
+
+
+def test_trpo_damps_the_fisher_by_1e3_unless_told(trained: tuple[LocalSession, bytes]) -> None:
+    """sb3-contrib's 0.1 shrank every update to a fifth of its KL target on this hand."""
+
+    def damping(session: LocalSession) -> float:
+        checkpoint = session.last_checkpoint
+        assert checkpoint is not None
+        state = json.loads(zipfile.ZipFile(io.BytesIO(checkpoint.blob)).read("state.json"))
+        return float(state["scalars"]["cg_damping"])
+
+    assert damping(trained[0]) == pytest.approx(1e-3)
+    told = LocalSession(_job(total_timesteps=200, cg_damping=0.05))
+    POLICIES.load("trpo-hand-v1").train_rl(told)
+    assert damping(told) == pytest.approx(0.05)
