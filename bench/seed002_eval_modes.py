@@ -21,6 +21,7 @@ import argparse
 import json
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -59,7 +60,7 @@ SCRIPTED_GRASP = [(25, {"thumb_abd": 0.3}), (75, {"thumb_abd": 0.3, "arm_x": 0.0
 GROUPS = {"all": range(16), "arm": range(3), "wrist": range(3, 6), "fingers": range(6, 16)}
 
 
-def scripted_under_noise(sd: float, group: str, seeds: int = 3) -> dict[str, float]:
+def scripted_under_noise(sd: float, group: str, seeds: int = 3) -> dict[str, float | int | str]:
     """Return and lifts of :data:`SCRIPTED_GRASP` with N(0, sd) added to the group's actions."""
     from workers.sim.five_finger.env import HandGraspEnv
     from workers.sim.five_finger.hand import ACTUATORS
@@ -71,7 +72,7 @@ def scripted_under_noise(sd: float, group: str, seeds: int = 3) -> dict[str, flo
     returns, lifted = [], 0
     for seed in range(seeds):
         env.reset(seed=seed)
-        total, info = 0.0, {}
+        total, info = 0.0, dict[str, Any]()
         for steps, targets in SCRIPTED_GRASP:
             ctrl = np.clip(np.zeros(16), env.scene.ctrl_low, env.scene.ctrl_high)
             for name, value in targets.items():
