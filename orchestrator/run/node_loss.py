@@ -163,6 +163,8 @@ class NodeLossRecovery:
         ]  # fmt: skip
         # Any other task not started may be queued on the dead node's raylet, which can
         # still run it when a cut heals: taken back (nothing ran), it runs once, elsewhere.
+        # One that started on a live node between its start and its note gets a
+        # KeyboardInterrupt from the cancel and runs again: recorded once, run twice.
         for ref in [r for r in unstarted if r not in gone]:
             task = self.inflight.pop(ref)
             with contextlib.suppress(Exception):
