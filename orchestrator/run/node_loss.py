@@ -161,11 +161,13 @@ class NodeLossRecovery:
             ref for ref in unstarted
             if (station := self.inflight[ref].station) and not self.cluster.get(station_resource(station))
         ]  # fmt: skip
-        # Any other task not started may be queued on the dead node's raylet, which can
-        # still run it when a cut heals: taken back (nothing ran), it runs once, elsewhere.
-        # One that started on a live node between its start and its note gets a
-        # KeyboardInterrupt from the cancel and runs again: recorded once, run twice.
-        for ref in [r for r in unstarted if r not in gone]:
+        # A CPU task not started may be queued on the dead node's raylet, which can still
+        # run it when a cut heals: taken back (nothing ran), it runs once, elsewhere. One
+        # that started on a live node between its start and its note is interrupted by
+        # the cancel and runs again (recorded once). A station task whose resource is
+        # still there cannot be queued on the dead node, so it is left alone: a cancel
+        # could stop its robot mid-motion.
+        for ref in [r for r in unstarted if r not in gone and self.inflight[r].station is None]:
             task = self.inflight.pop(ref)
             with contextlib.suppress(Exception):
                 self.ray.cancel(ref, force=False)
